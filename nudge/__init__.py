@@ -1,0 +1,7 @@
+"""nudge: change a robot's repeating trajectory by nudging it.
+
+This top-level package holds only the command-line interface; the layers live in
+`nudge.dsl` (rule language), `nudge.runtime` (agents) and `nudge.sim` (simulated arm).
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""The nudge rule language: grammar, parser, AST, units, fuzzy sets, checker, compiler."""

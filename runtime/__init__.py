@@ -1,0 +1,1 @@
+"""The agent runtime: blackboard, scheduler, agent shell, preprocessing, carttraj."""

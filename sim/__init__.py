@@ -1,0 +1,1 @@
+"""The simulated PUMA 560: MuJoCo physics, Pinocchio dynamics, operational-space control."""
