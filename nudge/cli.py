@@ -1,0 +1,71 @@
+"""The `nudge` command: one subcommand per job, each in its own module.
+
+Exit codes are the contract for scripts and CI: 0 clean, 1 the input has errors (or warnings
+with --strict), 2 usage or I/O problems. Anything else (3) is a bug in nudge: it is reported
+in one line, and the traceback is shown only with NUDGE_DEBUG=1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+
+from . import __version__
+from . import check_cmd
+
+INTERNAL_ERROR = 3
+
+_COMMANDS = {"check": check_cmd}
+
+
+def _optional_commands() -> dict:
+    """Commands whose modules need the heavier layers are imported only when present."""
+    found = {}
+    for name in ("sim", "explain", "plot", "live"):
+        try:
+            module = __import__(f"nudge.{name}_cmd", fromlist=["add_arguments"])
+        except ModuleNotFoundError as error:
+            if error.name != f"nudge.{name}_cmd":
+                raise
+            continue
+        found[name] = module
+    return found
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict]:
+    parser = argparse.ArgumentParser(
+        prog="nudge", description="Nudge a robot's repeating trajectory into a new one.")
+    parser.add_argument("--version", action="version", version=f"nudge {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands = {**_COMMANDS, **_optional_commands()}
+    for name, module in commands.items():
+        module.add_arguments(sub.add_parser(name, help=module.HELP, description=module.HELP))
+    return parser, commands
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser, commands = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return commands[args.command].run(args)
+    except KeyboardInterrupt:
+        return 130
+    except Exception as error:  # noqa: BLE001 - the last line of defence against tracebacks
+        if os.environ.get("NUDGE_DEBUG"):
+            traceback.print_exc()
+        print(f"nudge: internal error: {type(error).__name__}: {error} "
+              f"(set NUDGE_DEBUG=1 for the traceback)", file=sys.stderr)
+        return INTERNAL_ERROR
+
+
+if __name__ == "__main__":
+    sys.exit(main())

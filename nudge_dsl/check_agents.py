@@ -1,0 +1,263 @@
+"""Checks of agent declarations: their settings, their rules and the names the rules use."""
+
+from __future__ import annotations
+
+from . import ast
+from .checker import Context, suggest
+from .fuzzy import HEDGES, LOGICS
+from .model import Agent, CheckedRule, Otherwise, Reflex
+from .units import DIMENSIONLESS, TIME
+
+_ALL = {"shape", "parameter", "signed", "sensor"}
+_DECAYING = {"shape", "parameter", "signed"}
+_PARAMETRIC = {"parameter", "signed"}
+
+# setting -> (agent kinds that take it, kinds that must give it, what its value is)
+SETTINGS: dict[str, tuple[set[str], set[str], str]] = {
+    "half_life": (_DECAYING, _DECAYING, "a time such as '6 s'"),
+    "threshold": (_DECAYING, _DECAYING, "a number in (0, 1)"),
+    "floor": ({"shape"}, {"shape"}, "a number in [0, 1]"),
+    "votes_for": ({"shape"}, set(), "the name of a trajectory family"),
+    "parameter": (_PARAMETRIC, _PARAMETRIC, "the name of a declared parameter"),
+    "step": (_PARAMETRIC, _PARAMETRIC, "a quantity in the parameter's unit, such as '2 cm'"),
+    "publishes": ({"sensor"}, set(), "the name of the value it publishes"),
+    "otherwise": (_ALL, _ALL, "'ignore' or an action such as 'inhibit 0.05'"),
+    "logic": (_ALL, set(), f"one of {', '.join(LOGICS)}"),
+    "reflex_level": (_DECAYING, set(), "a number in (0, 1]"),
+}
+
+_VERBS = {"sensor": ("level",), "other": ("excite", "inhibit", "dampen")}
+KIND_WORDS = {"shape": "shape", "parameter": "parameter", "signed": "signed parameter",
+              "sensor": "sensor"}
+
+
+def check_agents(ctx: Context) -> None:
+    for rule_file in ctx.loaded.files:
+        logic = "min_max"
+        for item in rule_file.items:
+            if isinstance(item, ast.Logic) and item.name.text in LOGICS:
+                logic = item.name.text
+            elif isinstance(item, ast.AgentDecl):
+                agent = _agent(ctx, item, logic)
+                if agent is not None and item.name.text not in ctx.program.agents:
+                    ctx.program.agents[item.name.text] = agent
+
+
+def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
+    before = len(ctx.diagnostics)
+    kind_word = KIND_WORDS[decl.kind]
+    given: dict[str, ast.Setting] = {}
+    for setting in decl.settings:
+        key = setting.key.text
+        if key not in SETTINGS:
+            valid = [k for k, (kinds, _, _) in SETTINGS.items() if decl.kind in kinds]
+            ctx.error("E113", f"unknown setting '{key}'{suggest(key, valid)} (a {kind_word} "
+                      f"agent takes: {', '.join(valid)})", setting.key.span)
+        elif decl.kind not in SETTINGS[key][0]:
+            ctx.error("E113", f"a {kind_word} agent has no '{key}' setting", setting.key.span)
+        elif key in given:
+            ctx.error("E102", f"setting '{key}' is given twice", setting.key.span)
+        else:
+            given[key] = setting
+    for key, (_, required, meaning) in SETTINGS.items():
+        if decl.kind in required and key not in given:
+            ctx.error("E113", f"{kind_word} agent '{decl.name.text}' needs '{key}: ...' "
+                      f"({meaning})", decl.name.span)
+    values = {key: _setting(ctx, decl, setting) for key, setting in given.items()}
+    parameter = ctx.program.parameters.get(values.get("parameter") or "")
+    if "step" in given and parameter is not None:
+        values["step"] = ctx.si(given["step"].value, parameter.dimension,
+                                f"the step of '{parameter.name}'") if isinstance(
+            given["step"].value, ast.Quantity) else None
+    rules = tuple(_rule(ctx, decl, rule, i) for i, rule in enumerate(decl.rules))
+    if len(ctx.diagnostics) > before or any(r is None for r in rules):
+        return None
+    return Agent(
+        kind=decl.kind, name=decl.name.text, doc=decl.doc,
+        logic=values.get("logic") or file_logic,
+        otherwise=values.get("otherwise") or Otherwise("ignore"),
+        rules=rules, decl=decl,
+        half_life=values.get("half_life"), threshold=values.get("threshold"),
+        floor=values.get("floor"),
+        votes_for=values.get("votes_for") or (decl.name.text if decl.kind == "shape" else None),
+        parameter=values.get("parameter"), step=values.get("step"),
+        publishes=values.get("publishes") or (
+            decl.name.text if decl.kind == "sensor" else None),
+        reflex_level=values.get("reflex_level") or 0.5,
+    )
+
+
+def _setting(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting):
+    key, value = setting.key.text, setting.value
+    meaning = SETTINGS[key][2]
+    wrong = f"'{key}' expects {meaning}"
+    if key in ("votes_for", "parameter", "publishes", "logic"):
+        if not isinstance(value, ast.Name):
+            ctx.error("E113", wrong, setting.span)
+            return None
+        if key == "logic" and value.text not in LOGICS:
+            ctx.error("E113", f"unknown logic '{value.text}'; valid: {', '.join(LOGICS)}",
+                      value.span)
+            return None
+        if key == "parameter" and not (value.text in ctx.program.parameters
+                                       and ctx.visible(value.text, value.span)):
+            ctx.error("E101", f"undefined parameter '{value.text}'"
+                      f"{suggest(value.text, ctx.program.parameters)}", value.span)
+            return None
+        return value.text
+    if key == "otherwise":
+        return _otherwise(ctx, decl, value, wrong, setting.span)
+    if key == "step":
+        return None  # converted once the parameter (and so its unit) is known
+    if not isinstance(value, ast.Quantity):
+        ctx.error("E113", wrong, setting.span)
+        return None
+    if key == "half_life":
+        seconds = ctx.si(value, TIME, "a half-life")
+        if seconds is not None and seconds <= 0:
+            ctx.error("E108", f"half-life must be positive, got {value.value:g}", value.span)
+            return None
+        return seconds
+    number = ctx.si(value, DIMENSIONLESS, f"'{key}'")
+    if number is None:
+        return None
+    limits = {"threshold": ("E109", 0.0 < number < 1.0, "inside (0, 1)"),
+              "floor": ("E110", 0.0 <= number <= 1.0, "inside [0, 1]"),
+              "reflex_level": ("E109", 0.0 < number <= 1.0, "inside (0, 1]")}
+    code, ok, where = limits[key]
+    if not ok:
+        ctx.error(code, f"{key.replace('_', ' ')} must lie {where}, got {number:g}", value.span)
+        return None
+    return number
+
+
+def _otherwise(ctx: Context, decl: ast.AgentDecl, value, wrong: str, span: ast.Span):
+    if isinstance(value, ast.Name):
+        if value.text != "ignore":
+            ctx.error("E113", wrong, value.span)
+            return None
+        return Otherwise("ignore")
+    if not isinstance(value, ast.Confidence):
+        ctx.error("E115", f"{wrong}; a reflex change cannot be a default", span)
+        return None
+    amount = _amount(ctx, decl, value)
+    return None if amount is None else Otherwise(value.verb, amount)
+
+
+def _amount(ctx: Context, decl: ast.AgentDecl, action: ast.Confidence) -> float | None:
+    verbs = _VERBS["sensor" if decl.kind == "sensor" else "other"]
+    if action.verb not in verbs:
+        ctx.error("E115", f"a {KIND_WORDS[decl.kind]} agent cannot '{action.verb}'; it can: "
+                  f"{', '.join(verbs)}", action.span)
+        return None
+    return _unit_interval(ctx, action.amount, f"the amount to {action.verb}")
+
+
+def _unit_interval(ctx: Context, quantity: ast.Quantity, what: str) -> float | None:
+    number = ctx.si(quantity, DIMENSIONLESS, what)
+    if number is not None and not 0.0 <= number <= 1.0:
+        ctx.error("E107", f"{what} must lie in [0, 1], got {number:g}", quantity.span)
+        return None
+    return number
+
+
+def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> CheckedRule | None:
+    before = len(ctx.diagnostics)
+    features = [name for name in (_test(ctx, t) for t in ast.walk_tests(rule.condition)) if name]
+    weight = 1.0 if rule.weight is None else _unit_interval(ctx, rule.weight, "a rule weight")
+    reflex, amount, verb = None, 0.0, "change"
+    if rule.kind == "reflex":
+        if not isinstance(rule.action, ast.Change):
+            ctx.error("E115", "a reflex changes a parameter at once: 'then change <parameter> "
+                      "by <quantity>'", rule.action.span)
+        elif decl.kind == "sensor":
+            ctx.error("E115", "a sensor agent only publishes a value; it has no reflexes",
+                      rule.span)
+        else:
+            reflex = _reflex(ctx, rule.action, features)
+    elif isinstance(rule.action, ast.Change):
+        ctx.error("E115", "a rule that changes a parameter at once must be written "
+                  "'reflex ...', not 'rule ...'", rule.span)
+    else:
+        verb, amount = rule.action.verb, _amount(ctx, decl, rule.action)
+    if len(ctx.diagnostics) > before:
+        return None
+    return CheckedRule(rule.label(index), rule.kind, rule.condition, verb, amount or 0.0,
+                       weight, reflex, tuple(dict.fromkeys(features)), rule)
+
+
+def _test(ctx: Context, test: ast.Test) -> str | None:
+    name = test.feature.text
+    feature = ctx.program.features.get(name)
+    if feature is None or not ctx.visible(name, test.feature.span):
+        if name in ctx.program.features:
+            ctx.error("E101", f"feature '{name}' is defined in another file; add a 'use' of it",
+                      test.feature.span)
+        else:
+            ctx.error("E101", f"undefined feature '{name}'{suggest(name, ctx.program.features)}",
+                      test.feature.span)
+        return None
+    set_name = test.set.text
+    if feature.categorical:
+        for hedge in test.hedges:
+            ctx.error("E103", f"hedge '{hedge.text}' means nothing on the crisp values of "
+                      f"'{name}'", hedge.span)
+        if set_name not in feature.values:
+            ctx.error("E103", f"'{set_name}' is not a value of '{name}' (its values: "
+                      f"{', '.join(feature.values)})", test.set.span)
+        return name
+    for hedge in test.hedges:
+        if hedge.text not in HEDGES:
+            ctx.error("E103", f"unknown hedge '{hedge.text}'", hedge.span)
+    if set_name not in feature.sets:
+        owners = [f.name for f in ctx.program.features.values()
+                  if set_name in f.sets or set_name in f.values]
+        if owners:
+            ctx.error("E103", f"set '{set_name}' belongs to '{owners[0]}', not to '{name}' "
+                      f"(sets of '{name}': {', '.join(feature.sets) or 'none'})", test.set.span)
+        elif set_name in {s.name.text for s in feature.decl.sets}:
+            return name  # the set itself is invalid and was reported at its definition
+        else:
+            ctx.error("E101", f"undefined set '{set_name}' of '{name}'"
+                      f"{suggest(set_name, feature.sets)}", test.set.span)
+    return name
+
+
+def _reflex(ctx: Context, change: ast.Change, features: list[str]) -> Reflex | None:
+    parameter = ctx.program.parameters.get(change.parameter.text)
+    if parameter is None or not ctx.visible(change.parameter.text, change.parameter.span):
+        ctx.error("E101", f"undefined parameter '{change.parameter.text}'"
+                  f"{suggest(change.parameter.text, ctx.program.parameters)}",
+                  change.parameter.span)
+        return None
+    what = f"a change of '{parameter.name}'"
+    by = ctx.si(change.by, parameter.dimension, what)
+    at_most = None
+    if change.at_most is not None:
+        at_most = ctx.si(change.at_most, parameter.dimension, f"the limit of {what}")
+        if at_most is not None and at_most <= 0:
+            ctx.error("E114", "'at most' must be positive", change.at_most.span)
+            at_most = None
+    per = None
+    if change.per_feature is not None:
+        feature = ctx.program.features.get(change.per_feature.text)
+        if feature is None or not ctx.visible(change.per_feature.text, change.per_feature.span):
+            ctx.error("E101", f"undefined feature '{change.per_feature.text}'",
+                      change.per_feature.span)
+            return None
+        if feature.categorical:
+            ctx.error("E103", f"'{feature.name}' has crisp values; a change cannot scale with "
+                      f"it", change.per_feature.span)
+            return None
+        per = ctx.si(change.per, feature.dimension, f"the scale of '{feature.name}'")
+        if per is not None and per <= 0:
+            ctx.error("E114", "the scale after 'per' must be positive", change.per.span)
+            per = None
+        features.append(feature.name)
+    if by is None or (change.per_feature is not None and per is None):
+        return None
+    if change.at_most is not None and at_most is None:
+        return None
+    return Reflex(parameter.name, by, per, change.per_feature.text if change.per_feature
+                  else None, at_most)
+

@@ -1,0 +1,231 @@
+"""Semantic checks of loaded rule files, and the checked `Program` they describe.
+
+Checks run in two passes: first every definition (features with their sets, parameters,
+agent names) is collected and validated, then every agent is checked against the definitions
+its own file can see. Each problem is one `Diagnostic` with a stable code; the checker never
+stops at the first one, so a user fixes a file in one go.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+from . import ast
+from .diagnostics import Diagnostic
+from .fuzzy import LOGICS, SHAPES, canonical
+from .loader import Loaded
+from .model import Feature, FuzzySet, Parameter, Program
+from .units import DIMENSIONLESS, TIME, Dimension, describe, example_unit, parse_unit
+
+
+class Context:
+    """What both passes share: the diagnostics so far and the definitions by name."""
+
+    def __init__(self, loaded: Loaded):
+        self.loaded = loaded
+        self.diagnostics: list[Diagnostic] = list(loaded.diagnostics)
+        self.program = Program(files=tuple(loaded.files))
+        self.origin: dict[str, Path] = {}  # definition name -> resolved file it lives in
+
+    def error(self, code: str, message: str, span: ast.Span) -> None:
+        self.diagnostics.append(Diagnostic(code, message, span))
+
+    def si(self, quantity: ast.Quantity, dimension: Dimension, what: str) -> float | None:
+        """The SI value of a quantity that must have `dimension`, else a diagnostic."""
+        unit = parse_unit(quantity.unit)
+        if unit.dimension != dimension:
+            written = f"{_fmt(quantity.value)} {quantity.unit}" if quantity.unit else _fmt(
+                quantity.value)
+            hint = example_unit(dimension)
+            self.error(
+                "E106",
+                f"{what} is a {describe(dimension)}, but '{written}' is a "
+                f"{describe(unit.dimension)}" + (
+                    f" (write it without a unit)" if dimension == DIMENSIONLESS
+                    else f" (write it in {hint}, for example)"
+                ),
+                quantity.span,
+            )
+            return None
+        return quantity.value * unit.scale
+
+    def visible(self, name: str, span: ast.Span) -> bool:
+        """Whether the file at `span` can see the definition called `name`."""
+        origin = self.origin.get(name)
+        return origin is not None and origin in self.loaded.scope(span.path)
+
+
+def _fmt(value: float) -> str:
+    return f"{value:g}"
+
+
+def suggest(word: str, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
+    """Check loaded files; the program is returned only when there is no error."""
+    from .check_agents import check_agents
+
+    ctx = Context(loaded)
+    seen: dict[str, tuple[str, ast.Span]] = {}  # features and parameters: blackboard names
+    agents: dict[str, tuple[str, ast.Span]] = {}
+    for rule_file in loaded.files:
+        for item in rule_file.items:
+            if isinstance(item, ast.FeatureDecl):
+                if _claim(ctx, seen, "feature", item.name, rule_file):
+                    _feature(ctx, item, rule_file)
+            elif isinstance(item, ast.ParameterDecl):
+                if _claim(ctx, seen, "parameter", item.name, rule_file):
+                    _parameter(ctx, item)
+            elif isinstance(item, ast.AgentDecl):
+                _claim(ctx, agents, "agent", item.name, rule_file, track=False)
+            elif isinstance(item, ast.Logic):
+                if item.name.text not in LOGICS:
+                    ctx.error("E113", f"unknown logic '{item.name.text}'; valid: "
+                              f"{', '.join(LOGICS)}", item.name.span)
+    _rates(ctx)
+    check_agents(ctx)
+    ctx.diagnostics.sort(key=Diagnostic.sort_key)
+    errors = [d for d in ctx.diagnostics if d.code.startswith("E")]
+    return (None if errors else ctx.program), ctx.diagnostics
+
+
+def _claim(ctx: Context, seen: dict, kind: str, name: ast.Name, rule_file: ast.RuleFile,
+           track: bool = True) -> bool:
+    """Features and parameters share one namespace (the blackboard's); agents have their own."""
+    if name.text in seen:
+        other_kind, other = seen[name.text]
+        ctx.error("E102", f"{kind} '{name.text}' is already defined as a {other_kind} at "
+                  f"{other.path}:{other.line}:{other.column}", name.span)
+        return False
+    seen[name.text] = (kind, name.span)
+    if track:
+        ctx.origin[name.text] = rule_file.path.resolve()
+    return True
+
+
+def _domain(ctx: Context, domain: tuple[ast.Quantity, ast.Quantity], what: str):
+    lo, hi = domain
+    unit = parse_unit(lo.unit)
+    lo_si = lo.value * unit.scale
+    hi_si = ctx.si(hi, unit.dimension, f"the upper end of {what}")
+    if hi_si is None:
+        return None
+    if not lo_si < hi_si:
+        ctx.error("E114", f"the domain of {what} must run from low to high, but "
+                  f"{_fmt(lo.value)} is not below {_fmt(hi.value)}", lo.span)
+        return None
+    return unit.dimension, (lo_si, hi_si)
+
+
+def _feature(ctx: Context, decl: ast.FeatureDecl, rule_file: ast.RuleFile) -> None:
+    name = decl.name.text
+    if decl.categorical:
+        values: list[str] = []
+        for value in decl.values:
+            if value.text in values:
+                ctx.error("E102", f"value '{value.text}' is listed twice in '{name}'", value.span)
+            else:
+                values.append(value.text)
+        ctx.program.features[name] = Feature(name, decl.doc, None, None, None, False, None, {},
+                                             tuple(values), decl)
+        return
+    checked = _domain(ctx, decl.domain, f"feature '{name}'")
+    if checked is None:
+        return
+    dimension, (lo, hi) = checked
+    period = (hi - lo) if decl.circular else None
+    sets: dict[str, FuzzySet] = {}
+    for set_decl in decl.sets:
+        if set_decl.name.text in sets:
+            ctx.error("E102", f"set '{set_decl.name.text}' is defined twice on '{name}'",
+                      set_decl.name.span)
+            continue
+        membership = _membership(ctx, set_decl, name, dimension, (lo, hi), period)
+        if membership is not None:
+            sets[set_decl.name.text] = FuzzySet(set_decl.name.text, membership, set_decl)
+    ctx.program.features[name] = Feature(
+        name, decl.doc, dimension, decl.domain[0].unit, (lo, hi), decl.circular,
+        decl.rate_of.text if decl.rate_of else None, sets, (), decl,
+    )
+
+
+def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimension,
+                domain: tuple[float, float], period: float | None):
+    shape = decl.shape.text
+    if shape not in SHAPES:
+        ctx.error("E114", f"unknown membership shape '{shape}'{suggest(shape, SHAPES)} "
+                  f"(valid: {', '.join(SHAPES)})", decl.shape.span)
+        return None
+    count, order = SHAPES[shape]
+    if len(decl.args) != count:
+        ctx.error("E114", f"{shape} takes {count} values ({order}), got {len(decl.args)}",
+                  decl.span)
+        return None
+    what = f"set '{decl.name.text}' of '{feature}'"
+    values = [ctx.si(arg, dimension, what) for arg in decl.args]
+    if any(v is None for v in values):
+        return None
+    if shape == "gaussian":
+        if values[1] <= 0:
+            ctx.error("E104", f"{what}: gaussian sigma must be positive", decl.args[1].span)
+            return None
+    else:
+        ordered = all(a <= b for a, b in zip(values, values[1:], strict=False))
+        proper = values[0] < values[-1] or shape == "interval"
+        if not (ordered and proper):
+            bad = next((i + 1 for i, (a, b) in enumerate(zip(values, values[1:], strict=False))
+                        if a > b), len(values) - 1)
+            ctx.error("E104", f"{what}: values out of order; {shape} needs {order}",
+                      decl.args[bad].span)
+            return None
+    membership = canonical(shape, tuple(values), period)
+    lo, hi = domain
+    if period is not None:
+        spread = max(membership.breakpoints) - min(membership.breakpoints)
+        if spread > period + 1e-12 or not lo <= membership.centre <= hi:
+            ctx.error("E105", f"{what} must centre inside the circular domain and span at most "
+                      f"one turn", decl.span)
+            return None
+    else:
+        checks = values[:1] if shape == "gaussian" else values
+        for arg, value in zip(decl.args, checks, strict=False):
+            if not lo - 1e-12 <= value <= hi + 1e-12:
+                ctx.error("E105", f"{what}: {_fmt(arg.value)} {arg.unit or ''} lies outside the "
+                          f"domain of '{feature}'".replace("  ", " "), arg.span)
+                return None
+    return membership
+
+
+def _parameter(ctx: Context, decl: ast.ParameterDecl) -> None:
+    checked = _domain(ctx, decl.domain, f"parameter '{decl.name.text}'")
+    if checked is not None:
+        dimension, bounds = checked
+        ctx.program.parameters[decl.name.text] = Parameter(
+            decl.name.text, decl.doc, dimension, decl.domain[0].unit, bounds, decl)
+
+
+def _rates(ctx: Context) -> None:
+    """`rate of X` needs X numeric and a domain in X's unit per second."""
+    for feature in list(ctx.program.features.values()):
+        if feature.rate_of is None:
+            continue
+        span = feature.decl.rate_of.span
+        source = ctx.program.features.get(feature.rate_of)
+        if source is None or not ctx.visible(feature.rate_of, span):
+            ctx.error("E101", f"undefined feature '{feature.rate_of}'"
+                      f"{suggest(feature.rate_of, ctx.program.features)}", span)
+            continue
+        if source.categorical:
+            ctx.error("E103", f"'{feature.rate_of}' has crisp values; it has no rate of change",
+                      span)
+            continue
+        wanted = tuple(a - b for a, b in zip(source.dimension, TIME, strict=True))
+        if feature.dimension != wanted:
+            ctx.error("E106", f"the rate of '{source.name}' is a {describe(wanted)}, but the "
+                      f"domain of '{feature.name}' is a {describe(feature.dimension)}",
+                      feature.decl.domain[0].span)
+

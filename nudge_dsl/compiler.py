@@ -1,0 +1,201 @@
+"""Checked program to evaluators: what every rule of every agent makes of a batch of impulses.
+
+An evaluator is pure: features in, per-rule activations and the confidence change out. It
+keeps no confidence (that is the runtime's agent shell) so that it can be tested, explained
+and benchmarked alone. The one-impulse path (`evaluate_one`) and the batch path (`evaluate`)
+are generated from the same emitter and are tested to agree.
+
+A rule whose condition reads a feature that is missing (None, NaN, or '' for crisp values)
+does not fire: a disconnected virtual sensor silences the rules that need it, nothing else.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import ast
+from .codegen import NUMPY, SCALAR, Emitter
+from .model import Agent, Feature, Program
+
+
+@dataclass(frozen=True, slots=True)
+class Evaluation:
+    """Results for a batch of N impulses; R rules, K reflex rules."""
+
+    labels: tuple[str, ...]
+    activations: np.ndarray  # (N, R) every rule's activation in [0, 1]
+    delta: np.ndarray  # (N,) signed confidence change from excite/inhibit (and `otherwise`)
+    dampen: np.ndarray  # (N,) pull toward zero, applied after delta
+    level: np.ndarray | None  # (N,) a sensor agent's published value
+    changes: np.ndarray  # (N, K) each reflex's parameter change (0 where it did not fire)
+
+
+@dataclass(frozen=True, slots=True)
+class OneEvaluation:
+    """The same for one impulse, in plain floats."""
+
+    labels: tuple[str, ...]
+    activations: tuple[float, ...]
+    delta: float
+    dampen: float
+    level: float | None
+    changes: tuple[float, ...]
+
+    def fired(self) -> list[tuple[str, float]]:
+        """(rule label, activation) of every rule that fired, strongest first."""
+        pairs = [(label, a) for label, a in zip(self.labels, self.activations, strict=True)
+                 if a > 0.0]
+        return sorted(pairs, key=lambda pair: -pair[1])
+
+
+class CompiledAgent:
+    """An agent's rules as two generated functions; `source` shows them for debugging."""
+
+    def __init__(self, agent: Agent, features: dict[str, Feature]):
+        self.agent = agent
+        self.labels = agent.rule_labels
+        self.reflexes = tuple(rule for rule in agent.rules if rule.reflex is not None)
+        self.reflex_parameters = tuple(rule.reflex.parameter for rule in self.reflexes)
+        self._features = {name: features[name] for name in agent.reads}
+        self.reads = agent.reads
+        scalar_src = _emit(agent, features, SCALAR, "_evaluate_one")
+        numpy_src = _emit(agent, features, NUMPY, "_evaluate_batch")
+        self.source = scalar_src + "\n" + numpy_src
+        namespace: dict = {"_np": np, "_exp": math.exp}
+        exec(compile(self.source, f"<nudge agent {agent.name}>", "exec"), namespace)  # noqa: S102
+        self._one = namespace["_evaluate_one"]
+        self._batch = namespace["_evaluate_batch"]
+
+    def evaluate_one(self, features: Mapping[str, float | str | None]) -> OneEvaluation:
+        activations, delta, dampen, level, changes = self._one(features)
+        return OneEvaluation(self.labels, activations, delta, dampen, level, changes)
+
+    def evaluate(self, batch: Mapping[str, object]) -> Evaluation:
+        arrays, n = _prepare(batch, self._features)
+        activations, delta, dampen, level, changes = self._batch(arrays, n)
+        return Evaluation(self.labels, activations, delta, dampen, level, changes)
+
+
+class CompiledNetwork:
+    """Every agent of a program, compiled once."""
+
+    def __init__(self, program: Program):
+        self.program = program
+        self.agents = {name: CompiledAgent(agent, program.features)
+                       for name, agent in program.agents.items()}
+
+    def evaluate(self, batch: Mapping[str, object]) -> dict[str, Evaluation]:
+        return {name: agent.evaluate(batch) for name, agent in self.agents.items()}
+
+    def evaluate_one(self, features: Mapping[str, object]) -> dict[str, OneEvaluation]:
+        return {name: agent.evaluate_one(features) for name, agent in self.agents.items()}
+
+
+def compile_program(program: Program) -> CompiledNetwork:
+    return CompiledNetwork(program)
+
+
+def condition_function(condition: ast.Condition, features: dict[str, Feature], logic: str):
+    """A numpy function of a feature batch for one condition (used by the linter)."""
+    emitter = Emitter(NUMPY, features)
+    result = emitter.condition(condition, logic)
+    source = emitter.source("def _condition(f):", result)
+    namespace: dict = {"_np": np}
+    exec(compile(source, "<nudge condition>", "exec"), namespace)  # noqa: S102
+    return namespace["_condition"]
+
+
+def _prepare(batch: Mapping[str, object], features: dict[str, Feature]):
+    """Arrays of one length N for the features the agent reads; missing ones are filled."""
+    n = None
+    for value in batch.values():
+        n = np.shape(value)[0] if np.ndim(value) else 1
+        break
+    if n is None:
+        raise ValueError("an empty batch: give at least one feature array")
+    arrays: dict[str, np.ndarray] = {}
+    for name, feature in features.items():
+        raw = batch.get(name)
+        if feature.categorical:
+            if raw is None:
+                arrays[name] = np.full(n, "", dtype="U1")
+            else:
+                array = np.atleast_1d(np.asarray(raw))
+                if array.dtype.kind not in "US":
+                    array = np.array(["" if v is None else str(v) for v in array])
+                arrays[name] = array
+        else:
+            arrays[name] = (np.full(n, np.nan) if raw is None
+                            else np.atleast_1d(np.asarray(raw, dtype=float)))
+        if arrays[name].shape != (n,):
+            raise ValueError(f"feature '{name}' has shape {arrays[name].shape}; expected ({n},)")
+    return arrays, n
+
+
+def _emit(agent: Agent, features: dict[str, Feature], dialect: str, name: str) -> str:
+    """The body shared by both dialects: rules, then confidence change, level and reflexes."""
+    em = Emitter(dialect, features)
+    scalar = dialect == SCALAR
+    acts = []
+    for rule in agent.rules:
+        value = em.condition(rule.condition, agent.logic)
+        ok = em.all_present(rule.features)
+        acts.append(em.local(f"({value} if {ok} else 0.0)" if scalar
+                             else f"_np.where({ok}, {value}, 0.0)"))
+    zero = "0.0" if scalar else "_np.zeros(n)"
+    stack = (f"({', '.join(acts)},)" if scalar else
+             (f"_np.stack([{', '.join(acts)}], axis=1)" if acts else "_np.zeros((n, 0))"))
+    activations = em.local(stack)
+    fired = em.local((" or ".join(f"{a} > 0.0" for a in acts) or "False") if scalar
+                     else f"({activations} > 0.0).any(axis=1)")
+
+    def weighted(verbs: tuple[str, ...], signs: dict[str, float]) -> str:
+        terms = [f"{signs[r.verb] * r.amount * r.weight!r} * {a}"
+                 for r, a in zip(agent.rules, acts, strict=True) if r.verb in verbs]
+        return em.local(" + ".join(terms)) if terms else em.local(zero)
+
+    other = agent.otherwise
+    sign = {"excite": 1.0, "inhibit": -1.0, "dampen": 1.0}
+    delta = weighted(("excite", "inhibit"), sign)
+    dampen = weighted(("dampen",), sign)
+    if other.verb in ("excite", "inhibit", "dampen"):
+        target = delta if other.verb != "dampen" else dampen
+        fallback = f"{sign[other.verb] * other.amount!r}"
+        em.lines.append(f"{target} = {target} if {fired} else {fallback}" if scalar
+                        else f"{target} = _np.where({fired}, {target}, {fallback})")
+    level = "None"
+    if agent.kind == "sensor":
+        num = weighted(("level",), {"level": 1.0})
+        den_terms = [f"{r.weight!r} * {a}" for r, a in zip(agent.rules, acts, strict=True)
+                     if r.verb == "level"]
+        den = em.local(" + ".join(den_terms) if den_terms else zero)
+        default = f"{other.amount!r}"
+        level = em.local(f"({num} / {den} if {den} > 0.0 else {default})" if scalar else
+                         f"_np.where({den} > 0.0, {num} / _np.where({den} > 0.0, {den}, 1.0), "
+                         f"{default})")
+    changes = []
+    for rule, act in zip(agent.rules, acts, strict=True):
+        if rule.reflex is None:
+            continue
+        reflex = rule.reflex
+        amount = f"{reflex.by!r}"
+        if reflex.per_feature is not None:
+            x = em.value(reflex.per_feature)
+            amount = f"{reflex.by / reflex.per!r} * {x}"
+        if reflex.at_most is not None:
+            amount = (f"max({-reflex.at_most!r}, min({reflex.at_most!r}, {amount}))" if scalar
+                      else f"_np.clip({amount}, {-reflex.at_most!r}, {reflex.at_most!r})")
+        level_cut = f"{agent.reflex_level!r}"
+        changes.append(em.local(f"({amount} if {act} >= {level_cut} else 0.0)" if scalar else
+                                f"_np.where({act} >= {level_cut}, {amount}, 0.0)"))
+    if scalar:
+        change_tuple = f"({', '.join(changes)},)" if changes else "()"
+    else:
+        change_tuple = (f"_np.stack([{', '.join(changes)}], axis=1)" if changes
+                        else "_np.zeros((n, 0))")
+    header = f"def {name}(f):" if scalar else f"def {name}(f, n):"
+    return em.source(header, f"{activations}, {delta}, {dampen}, {level}, {change_tuple}")

@@ -1,0 +1,114 @@
+"""Diagnostics: what the checker says about a file, and the one error family of the package.
+
+A diagnostic is data (code, severity, span, message) so that the CLI can print it as text with
+a caret, like ruff or mypy, or as JSON for editors. Codes are stable: tests and users rely on
+them, so a code is never reused for another meaning.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+from .ast import Span
+
+
+class Severity(str, Enum):
+    ERROR = "error"
+    WARNING = "warning"
+
+
+# Every code the checker can emit, with a one-line meaning (shown by `nudge check --codes`).
+CODES: dict[str, str] = {
+    "E001": "syntax error",
+    "E002": "file cannot be read or decoded",
+    "E101": "undefined name",
+    "E102": "duplicate name",
+    "E103": "set, hedge or value applied to the wrong feature",
+    "E104": "membership parameters out of order",
+    "E105": "membership parameter outside the feature's domain",
+    "E106": "unit mismatch or unknown unit",
+    "E107": "amount or weight outside [0, 1]",
+    "E108": "half-life not positive",
+    "E109": "threshold outside (0, 1)",
+    "E110": "floor outside [0, 1]",
+    "E111": "include cycle",
+    "E112": "missing include",
+    "E113": "missing, unknown or misplaced setting",
+    "E114": "bad domain or membership shape",
+    "E115": "action not allowed for this rule or agent",
+    "W201": "part of a feature's domain is covered by no set",
+    "W202": "rule can never fire",
+    "W203": "unused set",
+    "W204": "unused feature",
+    "W205": "unused parameter",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    code: str
+    message: str
+    span: Span
+
+    @property
+    def severity(self) -> Severity:
+        return Severity.WARNING if self.code.startswith("W") else Severity.ERROR
+
+    def sort_key(self) -> tuple:
+        return (str(self.span.path), self.span.line, self.span.column, self.code)
+
+    def render(self, source: str | None) -> str:
+        """`path:line:col: CODE message`, then the source line and a caret under the span."""
+        head = f"{self.span.path}:{self.span.line}:{self.span.column}: {self.code} {self.message}"
+        if source is None:
+            return head
+        lines = source.splitlines()
+        if not 1 <= self.span.line <= len(lines):
+            return head
+        text = lines[self.span.line - 1].expandtabs(1)
+        start = max(self.span.column - 1, 0)
+        if self.span.end_line == self.span.line and self.span.end_column > self.span.column:
+            width = self.span.end_column - self.span.column
+        else:
+            width = max(len(text.rstrip()) - start, 1)
+        gutter = f"{self.span.line:>4} | "
+        caret = " " * (len(gutter) - 2) + "| " + " " * start + "^" + "~" * (width - 1)
+        return f"{head}\n{gutter}{text}\n{caret}"
+
+    def to_json(self) -> dict:
+        return {
+            "filename": str(self.span.path),
+            "location": {"row": self.span.line, "column": self.span.column},
+            "end_location": {"row": self.span.end_line, "column": self.span.end_column},
+            "code": self.code,
+            "message": self.message,
+            "severity": self.severity.value,
+        }
+
+
+class NudgeError(Exception):
+    """The base of every error the package raises on purpose; carries its diagnostics."""
+
+    def __init__(self, diagnostics: list[Diagnostic]):
+        self.diagnostics = diagnostics
+        first = diagnostics[0] if diagnostics else None
+        summary = (
+            f"{first.span.path}:{first.span.line}:{first.span.column}: {first.code} {first.message}"
+            if first
+            else "invalid rules"
+        )
+        super().__init__(summary)
+
+
+class RuleSyntaxError(NudgeError, SyntaxError):
+    """A file that does not parse."""
+
+
+class RuleCheckError(NudgeError, ValueError):
+    """Files that parse but fail a semantic check."""
+
+
+def point_span(path: Path, line: int, column: int, width: int = 1) -> Span:
+    return Span(path, line, column, line, column + width)

@@ -1,0 +1,140 @@
+"""Warnings about a checked program: gaps, dead rules and dead definitions.
+
+These need values, not just names, so they run on the checked `Program`. A rule that can never
+fire is found numerically: its condition is evaluated by the compiled numpy path on a grid
+built from every breakpoint of the sets it reads (plus the midpoints between them, where a
+piecewise-linear membership takes its interior values), and on every crisp value.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from . import ast
+from .compiler import condition_function
+from .diagnostics import Diagnostic
+from .model import Agent, Feature, Program
+
+GRID_LIMIT = 200_000  # larger products are sampled (seeded) rather than enumerated
+COVERAGE_SAMPLES = 2001
+
+
+def lint(program: Program) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    for feature in program.features.values():
+        out.extend(_coverage(feature))
+    for agent in program.agents.values():
+        out.extend(_dead_rules(agent, program.features))
+    if program.agents:
+        out.extend(_unused(program))
+    return out
+
+
+def _coverage(feature: Feature) -> list[Diagnostic]:
+    if feature.categorical or not feature.sets:
+        return []
+    lo, hi = feature.domain
+    xs = np.linspace(lo, hi, COVERAGE_SAMPLES)
+    covered = np.zeros_like(xs)
+    for fuzzy_set in feature.sets.values():
+        covered = np.maximum(covered, fuzzy_set.membership(xs))
+    gaps = []
+    start = None
+    for x, c in zip(xs, covered, strict=True):
+        if c <= 0.0 and start is None:
+            start = x
+        elif c > 0.0 and start is not None:
+            gaps.append((start, x))
+            start = None
+    if start is not None:
+        gaps.append((start, hi))
+    tolerance = (hi - lo) * 2.0 / (COVERAGE_SAMPLES - 1)
+    gaps = [(a, b) for a, b in gaps if b - a > tolerance]
+    if not gaps:
+        return []
+    scale = _display_scale(feature)
+    unit = f" {feature.unit}" if feature.unit else ""
+    said = ", ".join(f"{a / scale:.4g}..{b / scale:.4g}{unit}" for a, b in gaps[:3])
+    return [Diagnostic("W201", f"no set of '{feature.name}' covers {said}",
+                       feature.decl.name.span)]
+
+
+def _display_scale(feature: Feature) -> float:
+    from .units import parse_unit
+
+    return parse_unit(feature.unit).scale
+
+
+def _grid(feature: Feature) -> np.ndarray:
+    if feature.categorical:
+        return np.array(feature.values)
+    lo, hi = feature.domain
+    points = {lo, hi}
+    for fuzzy_set in feature.sets.values():
+        for p in fuzzy_set.membership.breakpoints:
+            if feature.period is not None:
+                p = lo + (p - lo) % feature.period
+            if lo <= p <= hi:
+                points.add(p)
+    ordered = sorted(points)
+    mids = [(a + b) / 2.0 for a, b in itertools.pairwise(ordered)]
+    return np.array(sorted(ordered + mids))
+
+
+def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
+    out = []
+    rng = np.random.default_rng(0)
+    for rule in agent.rules:
+        names = list(dict.fromkeys(t.feature.text for t in ast.walk_tests(rule.condition)))
+        grids = [_grid(features[name]) for name in names]
+        size = int(np.prod([len(g) for g in grids]))
+        if size <= GRID_LIMIT:
+            mesh = np.meshgrid(*grids, indexing="ij")
+            batch = {n: m.ravel() for n, m in zip(names, mesh, strict=True)}
+        else:
+            batch = {n: rng.choice(g, GRID_LIMIT) for n, g in zip(names, grids, strict=True)}
+        peak = float(np.max(condition_function(rule.condition, features, agent.logic)(batch)))
+        if peak <= 1e-12:
+            out.append(Diagnostic("W202", f"{rule.kind} '{rule.label}' can never fire: its "
+                                  f"condition is 0 for every value of {', '.join(names)}",
+                                  rule.decl.span))
+        elif rule.reflex is not None and peak < agent.reflex_level:
+            out.append(Diagnostic("W202", f"reflex '{rule.label}' can never fire: its condition "
+                                  f"peaks at {peak:.2f}, below the reflex level "
+                                  f"{agent.reflex_level:g}", rule.decl.span))
+    return out
+
+
+def _unused(program: Program) -> list[Diagnostic]:
+    used_sets: set[tuple[str, str]] = set()
+    used_features: set[str] = set()
+    used_parameters: set[str] = set()
+    for agent in program.agents.values():
+        if agent.parameter:
+            used_parameters.add(agent.parameter)
+        for rule in agent.rules:
+            used_features.update(rule.features)
+            if rule.reflex is not None:
+                used_parameters.add(rule.reflex.parameter)
+            for test in ast.walk_tests(rule.condition):
+                used_sets.add((test.feature.text, test.set.text))
+    for feature in list(program.features.values()):
+        if feature.name in used_features and feature.rate_of:
+            used_features.add(feature.rate_of)
+    out = []
+    for feature in program.features.values():
+        if feature.name not in used_features:
+            out.append(Diagnostic("W204", f"feature '{feature.name}' is read by no rule",
+                                  feature.decl.name.span))
+            continue
+        for fuzzy_set in feature.sets.values():
+            if (feature.name, fuzzy_set.name) not in used_sets:
+                out.append(Diagnostic("W203", f"set '{fuzzy_set.name}' of '{feature.name}' is "
+                                      f"used by no rule", fuzzy_set.decl.name.span))
+    for parameter in program.parameters.values():
+        if parameter.name not in used_parameters:
+            out.append(Diagnostic("W205", f"parameter '{parameter.name}' is changed by no agent",
+                                  parameter.decl.name.span))
+    return out

@@ -1,0 +1,127 @@
+"""The checked program: features, parameters and agents with every value in SI units.
+
+The checker builds this from the syntax tree once all names resolve and all values are valid;
+the compiler, the runtime and the explanations read only this. Each object keeps its `decl`
+(the syntax node) so that anything said about it can point at the source.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from . import ast
+from .fuzzy import Membership
+from .units import Dimension
+
+
+@dataclass(frozen=True, slots=True)
+class FuzzySet:
+    name: str
+    membership: Membership
+    decl: ast.SetDecl
+
+
+@dataclass(frozen=True, slots=True)
+class Feature:
+    name: str
+    doc: str | None
+    dimension: Dimension | None  # None for categorical features
+    unit: str | None  # the unit the author wrote the domain in, for display
+    domain: tuple[float, float] | None
+    circular: bool
+    rate_of: str | None
+    sets: dict[str, FuzzySet]
+    values: tuple[str, ...]
+    decl: ast.FeatureDecl
+
+    @property
+    def categorical(self) -> bool:
+        return self.domain is None
+
+    @property
+    def period(self) -> float | None:
+        if self.circular and self.domain is not None:
+            return self.domain[1] - self.domain[0]
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class Parameter:
+    name: str
+    doc: str | None
+    dimension: Dimension
+    unit: str | None
+    bounds: tuple[float, float]
+    decl: ast.ParameterDecl
+
+
+@dataclass(frozen=True, slots=True)
+class Reflex:
+    """A reflex's change: `by` (SI), scaled by `feature / per` when `per_feature` is set."""
+
+    parameter: str
+    by: float
+    per: float | None
+    per_feature: str | None
+    at_most: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class CheckedRule:
+    label: str
+    kind: str  # "rule" or "reflex"
+    condition: ast.Condition
+    verb: str  # excite, inhibit, dampen, level, change
+    amount: float  # confidence amount or level; 0 for reflexes
+    weight: float
+    reflex: Reflex | None
+    features: tuple[str, ...]  # every feature the condition (and scale) reads
+    decl: ast.Rule
+
+
+@dataclass(frozen=True, slots=True)
+class Otherwise:
+    """What an agent does with an impulse on which no rule fires."""
+
+    verb: str  # "ignore", "excite", "inhibit", "dampen", "level"
+    amount: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Agent:
+    kind: str  # "shape", "parameter", "signed", "sensor"
+    name: str
+    doc: str | None
+    logic: str
+    otherwise: Otherwise
+    rules: tuple[CheckedRule, ...]
+    decl: ast.AgentDecl
+    half_life: float | None = None
+    threshold: float | None = None
+    floor: float | None = None
+    votes_for: str | None = None
+    parameter: str | None = None
+    step: float | None = None
+    publishes: str | None = None
+    reflex_level: float = 0.5
+
+    @property
+    def rule_labels(self) -> tuple[str, ...]:
+        return tuple(rule.label for rule in self.rules)
+
+    @property
+    def reads(self) -> tuple[str, ...]:
+        """Every feature this agent's rules read, in first-use order."""
+        seen: dict[str, None] = {}
+        for rule in self.rules:
+            for name in rule.features:
+                seen.setdefault(name, None)
+        return tuple(seen)
+
+
+@dataclass(slots=True)
+class Program:
+    features: dict[str, Feature] = field(default_factory=dict)
+    parameters: dict[str, Parameter] = field(default_factory=dict)
+    agents: dict[str, Agent] = field(default_factory=dict)
+    files: tuple[ast.RuleFile, ...] = ()

@@ -1,0 +1,113 @@
+"""Units: every quantity in a rule file is converted to SI, and its dimension is checked.
+
+A dimension is a vector of exponents over (metre, kilogram, second, radian). Angles get their
+own base although SI calls them dimensionless: confusing degrees with metres, or with a plain
+ratio, is exactly the mistake a rule author makes, so we want it reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+Dimension = tuple[int, int, int, int]  # m, kg, s, rad
+
+DIMENSIONLESS: Dimension = (0, 0, 0, 0)
+LENGTH: Dimension = (1, 0, 0, 0)
+MASS: Dimension = (0, 1, 0, 0)
+TIME: Dimension = (0, 0, 1, 0)
+ANGLE: Dimension = (0, 0, 0, 1)
+FORCE: Dimension = (1, 1, -2, 0)
+FREQUENCY: Dimension = (0, 0, -1, 0)
+
+
+@dataclass(frozen=True, slots=True)
+class Unit:
+    symbol: str
+    scale: float  # SI value of one of this unit
+    dimension: Dimension
+
+
+_BASE: dict[str, tuple[float, Dimension]] = {
+    "m": (1.0, LENGTH),
+    "cm": (1e-2, LENGTH),
+    "mm": (1e-3, LENGTH),
+    "km": (1e3, LENGTH),
+    "s": (1.0, TIME),
+    "ms": (1e-3, TIME),
+    "min": (60.0, TIME),
+    "h": (3600.0, TIME),
+    "N": (1.0, FORCE),
+    "kN": (1e3, FORCE),
+    "kg": (1.0, MASS),
+    "g": (1e-3, MASS),
+    "Hz": (1.0, FREQUENCY),
+    "rad": (1.0, ANGLE),
+    "deg": (math.pi / 180.0, ANGLE),
+    "percent": (1e-2, DIMENSIONLESS),
+}
+
+UNIT_SYMBOLS: tuple[str, ...] = tuple(_BASE)
+
+_NAMES: dict[Dimension, str] = {
+    DIMENSIONLESS: "dimensionless",
+    LENGTH: "length",
+    MASS: "mass",
+    TIME: "time",
+    ANGLE: "angle",
+    FORCE: "force",
+    FREQUENCY: "frequency",
+    (1, 0, -1, 0): "speed",
+    (0, 0, -1, 1): "angular speed",
+    (1, 1, -3, 0): "force rate",
+    (0, 1, -2, 0): "stiffness",
+}
+
+
+class UnitError(ValueError):
+    """An unknown unit symbol (the grammar lets through only known ones, so rarely seen)."""
+
+
+def parse_unit(symbol: str | None) -> Unit:
+    """`None` (a bare number) is dimensionless; `a/b` and `/b` divide."""
+    if symbol is None:
+        return Unit("", 1.0, DIMENSIONLESS)
+    numerator, _, denominator = symbol.partition("/")
+    scale, dim = 1.0, DIMENSIONLESS
+    if numerator:
+        scale, dim = _lookup(numerator)
+    if denominator:
+        d_scale, d_dim = _lookup(denominator)
+        scale /= d_scale
+        dim = tuple(a - b for a, b in zip(dim, d_dim, strict=True))  # type: ignore[assignment]
+    return Unit(symbol, scale, dim)
+
+
+def _lookup(symbol: str) -> tuple[float, Dimension]:
+    try:
+        return _BASE[symbol]
+    except KeyError:
+        raise UnitError(f"unknown unit '{symbol}'; known units: {', '.join(_BASE)}") from None
+
+
+def describe(dimension: Dimension) -> str:
+    """A word for a dimension where there is one, else its exponents over m, kg, s, rad."""
+    if dimension in _NAMES:
+        return _NAMES[dimension]
+    parts = [
+        f"{base}^{power}" if power != 1 else base
+        for base, power in zip(("m", "kg", "s", "rad"), dimension, strict=True)
+        if power
+    ]
+    return " ".join(parts)
+
+
+def example_unit(dimension: Dimension) -> str:
+    """A unit a person could write for this dimension, for error messages."""
+    for symbol, (scale, dim) in _BASE.items():
+        if dim == dimension and scale == 1.0:
+            return symbol
+    for symbol, (_, dim) in _BASE.items():
+        if dim == dimension:
+            return symbol
+    return "no unit" if dimension == DIMENSIONLESS else describe(dimension)

@@ -1,0 +1,225 @@
+"""carttraj: the Cartesian reference generator (paper section 4.3).
+
+`CartTraj.reference(t)` gives the position, velocity and acceleration the controller tracks.
+Only carttraj moves the reference: agents ask for a family or parameter change through
+`set_path`, and the reference then slides onto the new path instead of jumping.
+
+Transition design: at the change time t0 the new lap is joined at the phase whose state is
+closest to the current reference (`Lap.phase_near`), and the reference is the quintic blend
+old + sigma(u) (new - old), u = (t - t0)/T. sigma has zero first and second derivatives at
+both ends, so position, velocity and acceleration are continuous. The blend adds
+sigma'/T (new - old) to the velocity, so T is the shortest duration (from 0.3 s, growing by
+30 %) for which sampling the blend at 1 ms keeps the speed under `speed_limit` and the
+acceleration under `accel_limit`. Laps cruise at most at `lap_speed_max` (0.85 of the limit
+at most): the headroom guarantees that a blend of at most 30 s always exists, because two
+paths in the parameter bounds are never more than 0.5 m apart. A change requested during a
+transition blends from the blended reference; if no blend fits, it starts when the running
+transition ends. The alternative, rejected, was to slow both laps during the blend: it needs
+a third timing law and still cannot bound the separation term.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .laps import Lap, LapLimits
+from .paths import BOUNDS, ParamBounds, Path, PathParams, clamp_params, get_family
+
+__all__ = ["CartTraj", "PathChange", "ISO_REDUCED_SPEED", "PERIOD_BOUNDS"]
+
+ISO_REDUCED_SPEED = 0.25  # [m/s] ISO 10218-1 reduced speed: the reference never exceeds it
+PERIOD_BOUNDS = (2.0, 120.0)  # [s] lap period requested
+TRANSITION_MIN = 0.3  # [s] shortest blend tried
+TRANSITION_MAX = 30.0  # [s] longest blend tried
+TRANSITION_GROWTH = 1.3  # factor between tried blend durations
+CHECK_DT = 1e-3  # [s] sampling step used to verify a blend
+MAX_LAP_SHARE = 0.85  # lap_speed_max may be at most this share of speed_limit
+
+
+@dataclass(frozen=True)
+class PathChange:
+    """What `set_path` did: the path actually used and how the reference gets there."""
+
+    t: float  # [s] time of the request
+    family: str
+    params: PathParams  # after clamping
+    period_requested: float  # [s] after clamping to PERIOD_BOUNDS
+    period: float  # [s] effective period (longer when slowed)
+    speed: float  # [m/s] cruise speed of the new lap
+    slowed: bool  # the period asked for more than the speed or acceleration caps
+    clamped: dict[str, tuple[float, float]] = field(hash=False)  # name -> (asked, used)
+    transition_start: float = 0.0  # [s] when the blend starts (t, unless queued)
+    transition_time: float = 0.0  # [s] blend duration; 0 for the first path or no change
+
+
+class _LapMotion:
+    """A lap whose lap time 0 is at `t_origin`."""
+
+    def __init__(self, lap: Lap, t_origin: float) -> None:
+        self.lap, self.t_origin = lap, t_origin
+
+    def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.lap.state(np.asarray(t, dtype=float) - self.t_origin)
+
+
+class _Blend:
+    """Quintic blend from `old` to `new` over [t0, t0 + duration]."""
+
+    def __init__(self, old: _LapMotion | _Blend, new: _LapMotion, t0: float,
+                 duration: float) -> None:
+        self.old, self.new, self.t0, self.duration = old, new, t0, duration
+
+    @property
+    def t_end(self) -> float:
+        return self.t0 + self.duration
+
+    def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        T = self.duration
+        u = np.clip((t - self.t0) / T, 0.0, 1.0)[..., None]
+        sig = u**3 * (10 - 15 * u + 6 * u**2)
+        dsig = 30 * u**2 * (1 - u) ** 2 / T
+        ddsig = 60 * u * (1 - u) * (1 - 2 * u) / T**2
+        po, vo, ao = self.old.state(t)
+        pn, vn, an = self.new.state(t)
+        dp, dv = pn - po, vn - vo
+        return (po + sig * dp, vo + sig * dv + dsig * dp,
+                ao + sig * (an - ao) + 2 * dsig * dv + ddsig * dp)
+
+
+class CartTraj:
+    """Reference generator for the current (family, params, period).
+
+    Speeds in [m/s], accelerations in [m/s^2], lengths in [m], times in [s]. `t` passed to
+    `reference` is the controller clock and should not go backwards past a finished
+    transition (finished transitions are forgotten).
+    """
+
+    def __init__(self, family: str = "rectangle", *, width: float = 0.20,
+                 height: float = 0.15, thickness: float = 0.04, period: float = 8.0,
+                 t0: float = 0.0, center: object = (0.0, 0.0),
+                 speed_limit: float = ISO_REDUCED_SPEED, lap_speed_max: float = 0.20,
+                 accel_limit: float = 5.0, lap_accel_max: float = 4.0,
+                 corner_radius: float = 0.01, ramp_time: float = 0.3,
+                 bounds: ParamBounds = BOUNDS) -> None:
+        if not 0.0 < speed_limit <= ISO_REDUCED_SPEED:
+            raise ValueError(f"speed_limit must be in (0, {ISO_REDUCED_SPEED}] m/s, "
+                             f"got {speed_limit}")
+        if not 0.0 < lap_speed_max <= MAX_LAP_SHARE * speed_limit:
+            raise ValueError(f"lap_speed_max must be in (0, {MAX_LAP_SHARE * speed_limit:.4f}]"
+                             f" m/s (headroom for transitions), got {lap_speed_max}")
+        if not 0.0 < lap_accel_max < accel_limit:
+            raise ValueError("need 0 < lap_accel_max < accel_limit, got "
+                             f"{lap_accel_max} and {accel_limit}")
+        self.speed_limit, self.accel_limit = speed_limit, accel_limit
+        self.limits = LapLimits(lap_speed_max, lap_accel_max, corner_radius, ramp_time)
+        self.bounds = bounds
+        self.center = np.array(center, dtype=float).reshape(2)
+        lap, change = self._make_lap(t0, family, width, height, thickness, period)
+        self._motion: _LapMotion | _Blend = _LapMotion(lap, t0)
+        self._lap = lap
+        self.last_change = change
+
+    # --- state -----------------------------------------------------------------------
+    @property
+    def lap(self) -> Lap:
+        return self._lap
+
+    @property
+    def path(self) -> Path:
+        """The current (target) path, for preprocessing's geometric queries."""
+        return self._lap.path
+
+    @property
+    def family(self) -> str:
+        return self._lap.path.family
+
+    @property
+    def params(self) -> PathParams:
+        return self._lap.path.params
+
+    @property
+    def period(self) -> float:
+        """[s] effective lap period."""
+        return self._lap.period
+
+    def in_transition(self, t: float) -> bool:
+        return isinstance(self._motion, _Blend) and t < self._motion.t_end
+
+    # --- reference -------------------------------------------------------------------
+    def _prune(self, t: float) -> None:
+        while isinstance(self._motion, _Blend) and t >= self._motion.t_end:
+            self._motion = self._motion.new
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position[2], velocity[2], acceleration[2]) at time t, in path coordinates."""
+        self._prune(t)
+        p, v, a = self._motion.state(np.asarray(t, dtype=float))
+        return p.copy(), v.copy(), a.copy()
+
+    def references(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised `reference` over times ts (shape (n,) -> three (n, 2) arrays)."""
+        return self._motion.state(np.asarray(ts, dtype=float))
+
+    # --- changes ---------------------------------------------------------------------
+    def _make_lap(self, t: float, family: str, width: float, height: float,
+                  thickness: float, period: float) -> tuple[Lap, PathChange]:
+        fam = get_family(family)
+        params, clamped = clamp_params(width, height, thickness, self.bounds)
+        period_used = float(np.clip(period, *PERIOD_BOUNDS))
+        if period_used != period:
+            clamped["period"] = (float(period), period_used)
+        lap = Lap(Path.from_family(fam.name, params, center=self.center), period_used,
+                  self.limits)
+        change = PathChange(t, fam.name, params, period_used, lap.period, lap.speed,
+                            lap.slowed, clamped)
+        return lap, change
+
+    def set_path(self, t: float, *, family: str | None = None, width: float | None = None,
+                 height: float | None = None, thickness: float | None = None,
+                 period: float | None = None) -> PathChange:
+        """Move onto a new family and/or parameters from time t; None keeps the current."""
+        p = self.params
+        lap, change = self._make_lap(
+            t, family if family is not None else self.family,
+            width if width is not None else p.width,
+            height if height is not None else p.height,
+            thickness if thickness is not None else p.thickness,
+            period if period is not None else self._lap.period_requested)
+        if (change.family, change.params, change.period_requested) == (
+                self.family, self.params, self._lap.period_requested):
+            self.last_change = replace(change, transition_start=t)
+            return self.last_change
+        self._prune(t)
+        blend = self._plan(self._motion, lap, t)
+        if blend is None and isinstance(self._motion, _Blend):
+            start = self._motion.t_end
+            blend = self._plan(self._motion.new, lap, start)
+        if blend is None:  # excluded by the headroom argument in the module docstring
+            raise RuntimeError("no transition within the speed and acceleration limits")
+        self._motion, self._lap = blend, lap
+        self.last_change = replace(change, transition_start=blend.t0,
+                                   transition_time=blend.duration)
+        return self.last_change
+
+    def _plan(self, old: _LapMotion | _Blend, lap: Lap, t0: float) -> _Blend | None:
+        """The shortest verified blend from `old` onto `lap` starting at t0, if any."""
+        p0, v0, _ = old.state(np.asarray(t0))
+        new = _LapMotion(lap, t0 - lap.phase_near(p0, v0))
+        n = int(np.ceil(np.log(TRANSITION_MAX / TRANSITION_MIN) / np.log(TRANSITION_GROWTH)))
+        for duration in np.minimum(TRANSITION_MIN * TRANSITION_GROWTH ** np.arange(n + 1),
+                                   TRANSITION_MAX):
+            blend = _Blend(old, new, t0, float(duration))
+            if self._within_limits(blend):
+                return blend
+        return None
+
+    def _within_limits(self, blend: _Blend) -> bool:
+        ts = blend.t0 + np.arange(0.0, blend.duration + CHECK_DT, CHECK_DT)
+        _, v, a = blend.state(ts)
+        acc = np.linalg.norm(a, axis=-1)
+        speed_margin = self.accel_limit * CHECK_DT / 2  # speed drift between samples
+        return bool(np.max(np.linalg.norm(v, axis=-1)) <= self.speed_limit - speed_margin
+                    and np.max(acc) <= self.accel_limit)

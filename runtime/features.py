@@ -1,0 +1,105 @@
+"""The impulse features the fuzzy rule files name (table in `nudge.runtime.preprocessing`).
+
+Pure functions of the application point, the mean force, the direction of travel, the
+current `Path` and the previous impulse, so that they can be tested without a detector.
+The "would-be" features (box corners, hypotenuse, side) use the rectangle (+-w/2, +-h/2)
+of the current parameters whatever the current family: shape agents reason about the
+corners a shape would have, not only the ones it has.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .geometry import Segment, line_angle_deg, signed_angle_deg
+
+if TYPE_CHECKING:
+    from .impulses import Impulse
+    from .paths import Path
+
+__all__ = [
+    "AXIS_CHANGES",
+    "FEATURE_NAMES",
+    "NO_PREVIOUS_S",
+    "QUADRANTS",
+    "SIDES",
+    "SIDE_KINDS",
+    "SIDE_RELATIONS",
+    "compute_features",
+    "force_axis",
+    "side_relation",
+]
+
+FEATURE_NAMES = (
+    "velocity_angle", "radial_angle", "vertical_angle", "magnitude", "duration",
+    "corner_distance", "box_corner_distance", "hypotenuse_distance", "hypotenuse_angle",
+    "quadrant", "side", "side_kind", "previous_side", "axis_change", "since_previous",
+)
+QUADRANTS = ("upper_left", "upper_right", "lower_left", "lower_right")
+SIDES = ("top", "bottom", "left", "right")
+SIDE_KINDS = ("horizontal", "vertical", "diagonal")
+SIDE_RELATIONS = ("none", "same", "opposite", "adjacent")
+AXIS_CHANGES = ("none", "same", "alternate")
+NO_PREVIOUS_S = 1e3  # [s] since_previous when there is no previous impulse
+_OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
+_UP = np.array([0.0, 1.0])
+
+
+def _box(path: Path) -> tuple[np.ndarray, dict[str, Segment], Segment, float]:
+    """Would-be rectangle corners, its sides, the would-be hypotenuse, and min(w, h)."""
+    c, w, h = path.center, path.params.width / 2, path.params.height / 2
+    ll, lr, ur, ul = (c + np.array(v) for v in ((-w, -h), (w, -h), (w, h), (-w, h)))
+    sides = {"top": Segment(ur, ul), "bottom": Segment(ll, lr), "left": Segment(ul, ll),
+             "right": Segment(lr, ur)}
+    return np.array([ll, lr, ur, ul]), sides, Segment(ul, lr), 2 * min(w, h)
+
+
+def force_axis(force: np.ndarray | tuple[float, float]) -> str:
+    """Dominant axis of a force: "horizontal" if |fx| >= |fz| else "vertical"."""
+    return "horizontal" if abs(force[0]) >= abs(force[1]) else "vertical"
+
+
+def side_relation(side: str, previous: str | None) -> str:
+    """"none", "same", "opposite" or "adjacent" relation of two rectangle sides."""
+    if previous is None:
+        return "none"
+    if side == previous:
+        return "same"
+    return "opposite" if _OPPOSITE[side] == previous else "adjacent"
+
+
+def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray,
+                     path: Path, *, duration: float, t_start: float,
+                     previous: Impulse | None) -> dict[str, float | str]:
+    """All of FEATURE_NAMES for one impulse; `previous` is None outside the memory window."""
+    corners, sides, hyp, scale = _box(path)
+    rel = point - path.center
+    outward = rel if np.hypot(*rel) > 1e-9 else _UP  # at the centre, call "outward" up
+    quadrant = ("upper" if rel[1] >= 0 else "lower") + "_" + ("right" if rel[0] >= 0
+                                                              else "left")
+    side = min(SIDES, key=lambda name: sides[name].distance(point))
+    prev_side = previous.features["side"] if previous is not None else None
+    if previous is None:
+        axis_change = "none"
+    else:
+        same = force_axis(force) == force_axis(previous.mean_force)
+        axis_change = "same" if same else "alternate"
+    return {
+        "velocity_angle": signed_angle_deg(direction, force),
+        "radial_angle": signed_angle_deg(outward, force),
+        "vertical_angle": signed_angle_deg(_UP, force),
+        "magnitude": float(np.hypot(*force)),
+        "duration": float(duration),
+        "corner_distance": path.corner_distance(point) / scale,
+        "box_corner_distance": float(np.min(np.linalg.norm(corners - point, axis=1))) / scale,
+        "hypotenuse_distance": hyp.distance(point) / scale,
+        "hypotenuse_angle": line_angle_deg(hyp.direction, force),
+        "quadrant": quadrant,
+        "side": side,
+        "side_kind": path.segment_kind(point).value,
+        "previous_side": side_relation(side, prev_side if isinstance(prev_side, str) else None),
+        "axis_change": axis_change,
+        "since_previous": (t_start - previous.t_end) if previous is not None else NO_PREVIOUS_S,
+    }

@@ -1,0 +1,129 @@
+"""Rigid-body quantities of the arm at a joint configuration q, from two engines.
+
+The operational-space controller needs the tool-tip Jacobian J(q), the joint-space mass
+matrix A(q) (armature included) and the gravity torques g(q). Both classes here compute them
+on their own private data from the same MJCF, so the slow controller part never touches the
+simulator's `MjData` (it will read q from a blackboard):
+
+- `PinocchioDynamics`: `pinocchio.buildModelFromMJCF` on the same file, gravity copied from
+  MuJoCo (Pinocchio ignores `<option gravity>`), the tool tip as an operational frame.
+- `MujocoDynamics`: the same from MuJoCo's own functions (mj_jacSite, mj_fullM, mj_rne).
+
+They agree to ~1e-15 (tests/sim/test_dynamics_consistency.py). The controller uses
+`MujocoDynamics` by default: it is about 2x faster per call in this loop (see docs/robot.md);
+Pinocchio is kept as the independent check.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Protocol
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from nudge.sim.model import MODEL_PATH, TOOL_TIP_SITE, load_model, site_id
+
+
+class Dynamics(Protocol):
+    """What the slow controller part needs: J, A and g at q, written into given arrays."""
+
+    nv: int
+
+    def compute(self, q: np.ndarray, jac: np.ndarray, mass: np.ndarray, grav: np.ndarray) -> None:
+        """Fill jac (6, nv) [m/rad; rad/rad], mass (nv, nv) [kg m^2], grav (nv,) [N m]."""
+        ...
+
+
+class PinocchioDynamics:
+    """Pinocchio model of the MJCF, with the tool-tip site as frame `site`."""
+
+    def __init__(self, path: Path | str = MODEL_PATH, *, site: str = TOOL_TIP_SITE) -> None:
+        self.model = pin.buildModelFromMJCF(str(path))
+        # Pinocchio does not read <option gravity>: take it from MuJoCo's compiled model.
+        self.model.gravity.linear = np.array(load_model(path).opt.gravity)
+        self.data = self.model.createData()
+        if not self.model.existFrame(site):
+            names = [f.name for f in self.model.frames]
+            raise KeyError(f"no frame {site!r}; valid frames: {names}")
+        self.frame_id = self.model.getFrameId(site)
+        self.nv = self.model.nv
+
+    def tool_tip_position(self, q: np.ndarray) -> np.ndarray:
+        """Tool-tip position [m] in world."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self.frame_id].translation.copy()
+
+    def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """6 x nv tool-tip Jacobian, LOCAL_WORLD_ALIGNED: rows (v [m/s], w [rad/s]) in world."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space mass matrix A(q) [kg m^2], motor armature included, symmetric."""
+        a = pin.crba(self.model, self.data, q)
+        return np.triu(a) + np.triu(a, 1).T  # crba fills the upper triangle only
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+        """Joint torques [N m] that balance gravity at q."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def compute(self, q: np.ndarray, jac: np.ndarray, mass: np.ndarray, grav: np.ndarray) -> None:
+        jac[:] = self.tool_jacobian(q)
+        mass[:] = self.mass_matrix(q)
+        grav[:] = pin.computeGeneralizedGravity(self.model, self.data, q)
+
+
+class MujocoDynamics:
+    """The same quantities from MuJoCo, on a private MjData."""
+
+    def __init__(self, m: mujoco.MjModel | None = None, *, site: str = TOOL_TIP_SITE) -> None:
+        self.m = load_model() if m is None else m
+        self.d = mujoco.MjData(self.m)
+        self.site = site_id(self.m, site)
+        self.nv = self.m.nv
+        self._zero = np.zeros(self.nv)
+
+    def _position_stage(self, q: np.ndarray) -> None:
+        d = self.d
+        d.qpos[:] = q
+        d.qvel[:] = self._zero
+        mujoco.mj_kinematics(self.m, d)
+        mujoco.mj_comPos(self.m, d)
+
+    def tool_tip_position(self, q: np.ndarray) -> np.ndarray:
+        """Tool-tip position [m] in world."""
+        self._position_stage(q)
+        return self.d.site_xpos[self.site].copy()
+
+    def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """6 x nv tool-tip Jacobian, rows (v [m/s], w [rad/s]) in world."""
+        jac = np.empty((6, self.nv))
+        self._position_stage(q)
+        mujoco.mj_jacSite(self.m, self.d, jac[:3], jac[3:], self.site)
+        return jac
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space mass matrix [kg m^2], armature included."""
+        mass = np.empty((self.nv, self.nv))
+        self._position_stage(q)
+        mujoco.mj_crb(self.m, self.d)
+        mujoco.mj_fullM(self.m, self.d, mass)
+        return mass
+
+    def gravity_torques(self, q: np.ndarray) -> np.ndarray:
+        """Joint torques [N m] that balance gravity at q (RNE with qvel = qacc = 0)."""
+        grav = np.empty(self.nv)
+        self._position_stage(q)
+        mujoco.mj_rne(self.m, self.d, 0, grav)
+        return grav
+
+    def compute(self, q: np.ndarray, jac: np.ndarray, mass: np.ndarray, grav: np.ndarray) -> None:
+        m, d = self.m, self.d
+        self._position_stage(q)
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.site)
+        mujoco.mj_crb(m, d)
+        mujoco.mj_fullM(m, d, mass)
+        mujoco.mj_rne(m, d, 0, grav)

@@ -1,0 +1,204 @@
+"""Operational-space control of the tool tip (Voyles & Khosla 1994, section 4.2; Khatib 1987).
+
+The law, eqs. (1)-(4) of the paper, on a 6-D task (tool-tip position and orientation):
+
+    F'm = -kp (x - xd) - kv (xdot - xdot_d) + xddot_d     unit-inertia servo, eq. (1)
+    Fm  = Lambda(x) F'm + p(x)                           eq. (2), Coriolis/centrifugal left out
+    Lambda = (J A^-1 J^T)^-1                             eq. (3), kinetic-energy matrix
+    tau = J^T Fm = (J^T Lambda) F'm + g(q)               eq. (4), clamped to the motor limits
+
+with J^T p(x) = g(q) used directly: the joint gravity torques need no J^-T, so the gravity
+term stays exact at and near singularities. Lambda is inverted with eigenvalue damping
+(damped least squares), so it stays bounded when J loses rank.
+
+As in the paper the work is split three ways, each a small class with arrays allocated
+once, communicating only through plain arrays (later: a blackboard):
+
+- `OsSlow` ("osslow", ~100 Hz): q -> J, Lambda, J^T Lambda, g.
+- `Velos` ("velos", ~1 kHz): qdot and J -> low-pass filtered tool twist.
+- `OsPPos` ("osppos", 1 kHz): pose, twist, target and the osslow arrays -> tau.
+
+`OscLoop` wires the three to one MuJoCo simulation for tests and benches.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from nudge.sim.dynamics import Dynamics, MujocoDynamics
+from nudge.sim.model import TOOL_ROTATION, TOOL_TIP_SITE, OrientationError, site_id
+
+
+@dataclass
+class OscTarget:
+    """Desired tool-tip motion, world frame: what carttraj writes for osppos."""
+
+    pos: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m]
+    rot: np.ndarray = field(default_factory=lambda: TOOL_ROTATION.copy())  # 3x3
+    vel: np.ndarray = field(default_factory=lambda: np.zeros(6))  # (v [m/s], w [rad/s])
+    acc: np.ndarray = field(default_factory=lambda: np.zeros(6))  # [m/s^2], [rad/s^2]
+
+
+class OsSlow:
+    """osslow: the configuration-dependent terms J, Lambda, J^T Lambda and g at q."""
+
+    def __init__(self, dynamics: Dynamics, *, damping: float = 1e-3) -> None:
+        """damping [1/kg, rad^2/(kg m^2)]: eigenvalue floor of J A^-1 J^T when inverting."""
+        n = dynamics.nv
+        self.dynamics = dynamics
+        self.damping = damping
+        self.jac = np.zeros((6, n))
+        self.mass = np.zeros((n, n))
+        self.grav = np.zeros(n)
+        self.lam = np.zeros((6, 6))  # Lambda [kg] (position) / [kg m^2] (orientation)
+        self.jt_lam = np.zeros((n, 6))  # J^T Lambda, what the servo multiplies F'm with
+
+    def update(self, q: np.ndarray) -> None:
+        """Recompute every term at q [rad]."""
+        self.dynamics.compute(q, self.jac, self.mass, self.grav)
+        lam_inv = self.jac @ np.linalg.solve(self.mass, self.jac.T)
+        w, v = np.linalg.eigh(lam_inv)
+        # Damped inverse: w / (w^2 + eps^2) = 1/w away from singularities, -> 0 at them.
+        w_inv = w / (w * w + self.damping**2)
+        np.matmul(v * w_inv, v.T, out=self.lam)
+        np.matmul(self.jac.T, self.lam, out=self.jt_lam)
+
+
+class Velos:
+    """velos: tool twist J qdot through a first-order low-pass filter."""
+
+    def __init__(self, *, cutoff_hz: float = 100.0, dt: float = 0.001) -> None:
+        """cutoff_hz [Hz]: filter corner; dt [s]: the rate it is called at."""
+        self.alpha = 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
+        self.twist = np.zeros(6)  # filtered (v [m/s], w [rad/s]), world frame
+        self._raw = np.zeros(6)
+        self._primed = False
+
+    def reset(self, twist: np.ndarray | None = None) -> None:
+        """Restart the filter at `twist` (zero if None)."""
+        self.twist[:] = 0.0 if twist is None else twist
+        self._primed = twist is not None
+
+    def update(self, qvel: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """New sample from qvel [rad/s] and the (quasi-static) Jacobian; returns the twist."""
+        np.matmul(jac, qvel, out=self._raw)
+        if not self._primed:
+            self.twist[:] = self._raw
+            self._primed = True
+        else:
+            self.twist += self.alpha * (self._raw - self.twist)
+        return self.twist
+
+
+class OsPPos:
+    """osppos: the 1 kHz servo, eqs. (1), (2), (4), torques clamped to the motor limits."""
+
+    def __init__(
+        self,
+        torque_limits: np.ndarray,
+        *,
+        kp: float = 1600.0,
+        kv: float = 80.0,
+        kp_rot: float = 400.0,
+        kv_rot: float = 40.0,
+        feedforward: bool = True,
+    ) -> None:
+        """Gains of the unit-inertia servo, i.e. per unit of Lambda:
+
+        kp [N/m per kg = 1/s^2], kv [N s/m per kg = 1/s] for the position;
+        kp_rot [N m/rad per kg m^2 = 1/s^2], kv_rot [1/s] for the orientation.
+        kp = 1600, kv = 80 is a critically damped 40 rad/s (6.4 Hz) loop.
+        torque_limits: (nv, 2) [N m]; feedforward adds the target acceleration to F'm.
+        """
+        self.kp, self.kv, self.kp_rot, self.kv_rot = kp, kv, kp_rot, kv_rot
+        self.feedforward = feedforward
+        self.lo = np.ascontiguousarray(torque_limits[:, 0])
+        self.hi = np.ascontiguousarray(torque_limits[:, 1])
+        self.force = np.zeros(6)  # F'm, unit-inertia command
+        self.tau = np.zeros(len(self.lo))  # [N m]
+        self.saturated = False
+        self._rot_error = OrientationError()
+        self._err = np.zeros(6)
+        self._derr = np.zeros(6)
+
+    def update(
+        self, pos: np.ndarray, rot: np.ndarray, twist: np.ndarray, target: OscTarget, slow: OsSlow
+    ) -> np.ndarray:
+        """Torques [N m] from tool pose (pos [m], rot 3x3), filtered twist and the target."""
+        f, e = self.force, self._err
+        np.subtract(pos, target.pos, out=e[:3])
+        e[3:] = self._rot_error(rot, target.rot)
+        np.subtract(twist, target.vel, out=self._derr)
+        e[:3] *= -self.kp
+        e[3:] *= -self.kp_rot
+        self._derr[:3] *= self.kv
+        self._derr[3:] *= self.kv_rot
+        np.subtract(e, self._derr, out=f)  # eq. (1)
+        if self.feedforward:
+            f += target.acc
+        np.matmul(slow.jt_lam, f, out=self.tau)  # eqs. (2) and (4): J^T Lambda F'm ...
+        self.tau += slow.grav  # ... + J^T p(x) = g(q)
+        tau = self.tau
+        self.saturated = bool((tau > self.hi).any() or (tau < self.lo).any())
+        np.minimum(tau, self.hi, out=tau)
+        np.maximum(tau, self.lo, out=tau)
+        return tau
+
+
+class OscLoop:
+    """The three parts on one MuJoCo simulation: osppos and velos every step, osslow every
+    `slow_every` steps. Use `step` in place of `mujoco.mj_step`."""
+
+    def __init__(
+        self,
+        m: mujoco.MjModel,
+        d: mujoco.MjData,
+        *,
+        slow_every: int = 10,
+        dynamics: Dynamics | None = None,
+        site: str = TOOL_TIP_SITE,
+        kp: float = 1600.0,
+        kv: float = 80.0,
+        kp_rot: float = 400.0,
+        kv_rot: float = 40.0,
+        velocity_cutoff_hz: float = 100.0,
+    ) -> None:
+        """Gains as in `OsPPos` ([1/s^2], [1/s]); slow_every [steps]; cutoff [Hz]."""
+        self.m, self.d = m, d
+        self.site = site_id(m, site)
+        self.slow_every = slow_every
+        self.slow = OsSlow(MujocoDynamics(m, site=site) if dynamics is None else dynamics)
+        self.velos = Velos(cutoff_hz=velocity_cutoff_hz, dt=m.opt.timestep)
+        self.servo = OsPPos(m.jnt_actfrcrange, kp=kp, kv=kv, kp_rot=kp_rot, kv_rot=kv_rot)
+        self.target = OscTarget()
+        self.pos = np.zeros(3)
+        self.rot = np.zeros((3, 3))
+        self._count = 0
+
+    def hold_current_pose(self) -> None:
+        """Target the tool tip's present pose, at rest; prime the slow terms and the filter."""
+        mujoco.mj_forward(self.m, self.d)
+        self.target.pos[:] = self.d.site_xpos[self.site]
+        self.target.rot[:] = self.d.site_xmat[self.site].reshape(3, 3)
+        self.target.vel[:] = 0.0
+        self.target.acc[:] = 0.0
+        self.slow.update(self.d.qpos)
+        self.velos.reset()
+        self._count = 0
+
+    def step(self) -> None:
+        """One control period + one physics step (mj_step1, control, mj_step2)."""
+        m, d = self.m, self.d
+        mujoco.mj_step1(m, d)  # kinematics of the current q: the robot's sensor readings
+        if self._count % self.slow_every == 0:
+            self.slow.update(d.qpos)
+        self._count += 1
+        self.pos[:] = d.site_xpos[self.site]
+        self.rot[:] = d.site_xmat[self.site].reshape(3, 3)
+        twist = self.velos.update(d.qvel, self.slow.jac)
+        d.ctrl[:] = self.servo.update(self.pos, self.rot, twist, self.target, self.slow)
+        mujoco.mj_step2(m, d)
