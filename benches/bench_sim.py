@@ -14,7 +14,6 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
-
 from nudge.sim.dynamics import MujocoDynamics, PinocchioDynamics
 from nudge.sim.model import HOME_Q, load_model, reset_to
 from nudge.sim.opspace import OscLoop
@@ -51,6 +50,13 @@ def main() -> None:
     loop.hold_current_pose()
     osc = per_call_us(loop.step, n)
 
+    reset_to(m, d, HOME_Q)
+    loop_pin = OscLoop(m, d, slow_every=10, dynamics=PinocchioDynamics())
+    loop_pin.hold_current_pose()
+    osc_pin = per_call_us(loop_pin.step, n)
+
+    reset_to(m, d, HOME_Q)
+    loop.hold_current_pose()
     wrist = WristSensor(m)
     sense = per_call_us(lambda: wrist.update(d), n)
 
@@ -71,6 +77,8 @@ def main() -> None:
     print(f"bare mj_step            {bare:8.2f} us/step  real-time factor {rtf_bare:8.1f}x")
     print(f"mj_step + OSC loop      {osc:8.2f} us/step  real-time factor {rtf_osc:8.1f}x")
     print(f"ratio bare / OSC        {rtf_bare / rtf_osc:8.1f}")
+    rtf_pin = dt / (osc_pin * 1e-6)
+    print(f"same, Pinocchio osslow  {osc_pin:8.2f} us/step  real-time factor {rtf_pin:8.1f}x")
     print(f"  wrist estimate        {sense:8.2f} us/call (not in the loop above)")
     print(f"  osslow update         {t_slow:8.2f} us/call (every 10 steps)")
     print(f"  velos update          {t_velos:8.2f} us/call")

@@ -9,9 +9,10 @@ simulator's `MjData` (it will read q from a blackboard):
   MuJoCo (Pinocchio ignores `<option gravity>`), the tool tip as an operational frame.
 - `MujocoDynamics`: the same from MuJoCo's own functions (mj_jacSite, mj_fullM, mj_rne).
 
-They agree to ~1e-15 (tests/sim/test_dynamics_consistency.py). The controller uses
-`MujocoDynamics` by default: it is about 2x faster per call in this loop (see docs/robot.md);
-Pinocchio is kept as the independent check.
+They agree to ~1e-14 (tests/sim/test_sim_dynamics.py). The controller uses `MujocoDynamics`
+by default: J, A and g together take about 3 us against 11 us for Pinocchio's Python bindings
+(benches/bench_sim.py). Both are fast enough for a 100 Hz osslow; MuJoCo's is cheaper and
+needs no second model in the loop. Pinocchio is kept as the independent check.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ from typing import Protocol
 import mujoco
 import numpy as np
 import pinocchio as pin
-
 from nudge.sim.model import MODEL_PATH, TOOL_TIP_SITE, load_model, site_id
 
 

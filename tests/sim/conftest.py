@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import mujoco
 import pytest
-
 from nudge.sim.model import load_model
 
 

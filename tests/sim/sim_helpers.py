@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-
 from nudge.sim.model import (
     PATH_X_AXIS,
     PATH_Z_AXIS,
@@ -27,8 +26,12 @@ def rectangle_reference(
     """Constant-speed lap of a centred rectangle, counter-clockwise from the bottom-left
     corner: path position (x, z) [m] and velocity [m/s] at time t [s]. Piecewise linear."""
     corners = np.array(
-        [[-width / 2, -height / 2], [width / 2, -height / 2],
-         [width / 2, height / 2], [-width / 2, height / 2]]
+        [
+            [-width / 2, -height / 2],
+            [width / 2, -height / 2],
+            [width / 2, height / 2],
+            [-width / 2, height / 2],
+        ]
     )
     speed = 2.0 * (width + height) / period
     s = (t % period) * speed

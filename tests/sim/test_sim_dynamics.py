@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-
 from nudge.sim.dynamics import MujocoDynamics, PinocchioDynamics
 from nudge.sim.model import TOOL_TIP_SITE, site_id
 
@@ -29,7 +28,8 @@ def test_pinocchio_matches_mujoco_on_20_random_configurations(arm):
         mujoco.mj_forward(m, d)
         mujoco.mj_fullM(m, d, mass)
         mujoco.mj_jacSite(m, d, jac[:3], jac[3:], sid)
-        worst["pos"] = max(worst["pos"], np.abs(pin_dyn.tool_tip_position(q) - d.site_xpos[sid]).max())
+        pos_err = np.abs(pin_dyn.tool_tip_position(q) - d.site_xpos[sid]).max()
+        worst["pos"] = max(worst["pos"], pos_err)
         worst["jac"] = max(worst["jac"], np.abs(pin_dyn.tool_jacobian(q) - jac).max())
         worst["mass"] = max(worst["mass"], np.abs(pin_dyn.mass_matrix(q) - mass).max())
         worst["grav"] = max(worst["grav"], np.abs(pin_dyn.gravity_torques(q) - d.qfrc_bias).max())

@@ -33,3 +33,37 @@ def test_soft_gains_track_worse(arm):
     stiff = rms(track(m, d, laps=1)[0])
     soft = rms(track(m, d, laps=1, kp=100.0, kv=20.0)[0])
     assert soft > 3 * stiff
+
+
+def sine_rms(m, d, *, feedforward: bool) -> float:
+    """RMS error [m] over 4 s of a 0.15 m, 0.25 Hz side-to-side sine, after 4 s settling.
+
+    Joint damping is zeroed: the controller does not compensate friction, and the friction
+    lag (about 0.2 mm here) would hide the inertial lag that feed-forward removes."""
+    from nudge.sim.model import PATH_X_AXIS, path_to_world, reset_to, solve_ik
+    from nudge.sim.opspace import OscLoop
+
+    amp, omega = 0.15, 2.0 * np.pi / 4.0  # [m], [rad/s]
+    m.dof_damping[:] = 0.0
+    reset_to(m, d, solve_ik(m, path_to_world([0.0, 0.0])))
+    d.qvel[:] = 0.0
+    loop = OscLoop(m, d)
+    loop.servo.feedforward = feedforward
+    loop.hold_current_pose()
+    err = []
+    for k in range(8000):
+        t = d.time
+        loop.target.pos[:] = path_to_world([amp * np.sin(omega * t), 0.0])
+        loop.target.vel[:3] = amp * omega * np.cos(omega * t) * PATH_X_AXIS
+        loop.target.acc[:3] = -amp * omega**2 * np.sin(omega * t) * PATH_X_AXIS
+        loop.step()
+        if k >= 4000:
+            err.append(loop.pos - loop.target.pos)
+    return rms(np.array(err))
+
+
+def test_acceleration_feedforward_cuts_the_error_on_a_smooth_path(arm):
+    m, d = arm
+    with_ff, without = sine_rms(m, d, feedforward=True), sine_rms(m, d, feedforward=False)
+    print(f"sine RMS with feed-forward {with_ff * 1e3:.4f} mm, without {without * 1e3:.4f} mm")
+    assert with_ff < 0.5 * without

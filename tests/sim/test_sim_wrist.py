@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from sim_helpers import PERIOD, start_on_rectangle, track_step
-
 from nudge.sim.model import PATH_X_AXIS, PATH_Z_AXIS, world_to_path_vector
 from nudge.sim.wrist import WristSensor, apply_tool_force
+from sim_helpers import PERIOD, start_on_rectangle, track_step
 
 PEAK = 15.0  # [N] half-sine peak
 DURATION = 0.3  # [s]
@@ -50,8 +49,10 @@ def test_half_sine_nudge_is_recovered_in_magnitude_and_direction(arm):
     )
     cos = mean_est @ mean_applied / (np.linalg.norm(mean_est) * np.linalg.norm(mean_applied))
     angle = math.degrees(math.acos(min(1.0, cos)))
-    print(f"nudge mean applied {mean_applied} N, estimated {mean_est} N, "
-          f"magnitude error {rel * 100:.3f} %, direction error {angle:.4f} deg")
+    print(
+        f"nudge mean applied {mean_applied} N, estimated {mean_est} N, "
+        f"magnitude error {rel * 100:.3f} %, direction error {angle:.4f} deg"
+    )
     assert np.linalg.norm(mean_applied) > 0.6 * PEAK  # 2/pi of the peak, the window is right
     assert rel < 0.10
     assert angle < 5.0
@@ -67,9 +68,11 @@ def test_nudge_deflects_the_tip_then_it_settles(arm):
     peak = defl.max()
     after = t >= T_ON + DURATION
     settled = t[after][np.nonzero(defl[after] > 0.05 * peak)[0][-1] + 1]
-    print(f"nudge peak deflection {peak * 1e3:.3f} mm at t - t_on = "
-          f"{t[defl.argmax()] - T_ON:.3f} s; within 5 % of peak {settled - T_ON:.3f} s "
-          "after onset")
+    print(
+        f"nudge peak deflection {peak * 1e3:.3f} mm at t - t_on = "
+        f"{t[defl.argmax()] - T_ON:.3f} s; within 5 % of peak {settled - T_ON:.3f} s "
+        "after onset"
+    )
     assert 1e-4 < peak < 1e-2
     assert settled - T_ON < 1.0
 
