@@ -13,8 +13,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from . import __version__
-from . import check_cmd
+from . import __version__, check_cmd
 
 INTERNAL_ERROR = 3
 

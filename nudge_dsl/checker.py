@@ -40,9 +40,9 @@ class Context:
             hint = example_unit(dimension)
             self.error(
                 "E106",
-                f"{what} is a {describe(dimension)}, but '{written}' is a "
-                f"{describe(unit.dimension)}" + (
-                    f" (write it without a unit)" if dimension == DIMENSIONLESS
+                f"{what} is {_a(describe(dimension))}, but '{written}' is "
+                f"{_a(describe(unit.dimension))}" + (
+                    " (write it without a unit)" if dimension == DIMENSIONLESS
                     else f" (write it in {hint}, for example)"
                 ),
                 quantity.span,
@@ -54,6 +54,10 @@ class Context:
         """Whether the file at `span` can see the definition called `name`."""
         origin = self.origin.get(name)
         return origin is not None and origin in self.loaded.scope(span.path)
+
+
+def _a(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
 def _fmt(value: float) -> str:
@@ -225,7 +229,7 @@ def _rates(ctx: Context) -> None:
             continue
         wanted = tuple(a - b for a, b in zip(source.dimension, TIME, strict=True))
         if feature.dimension != wanted:
-            ctx.error("E106", f"the rate of '{source.name}' is a {describe(wanted)}, but the "
-                      f"domain of '{feature.name}' is a {describe(feature.dimension)}",
+            ctx.error("E106", f"the rate of '{source.name}' is {_a(describe(wanted))}, but the "
+                      f"domain of '{feature.name}' is {_a(describe(feature.dimension))}",
                       feature.decl.domain[0].span)
 

@@ -50,8 +50,11 @@ def _coverage(feature: Feature) -> list[Diagnostic]:
             start = None
     if start is not None:
         gaps.append((start, hi))
-    tolerance = (hi - lo) * 2.0 / (COVERAGE_SAMPLES - 1)
-    gaps = [(a, b) for a, b in gaps if b - a > tolerance]
+    step = (hi - lo) / (COVERAGE_SAMPLES - 1)
+    gaps = [(a, b) for a, b in gaps if b - a > 2.0 * step]
+    # Snap the sampled ends to the set breakpoints they stand for.
+    marks = [lo, hi] + [p for s in feature.sets.values() for p in s.membership.breakpoints]
+    gaps = [(_snap(a, marks, step), _snap(b, marks, step)) for a, b in gaps]
     if not gaps:
         return []
     scale = _display_scale(feature)
@@ -59,6 +62,11 @@ def _coverage(feature: Feature) -> list[Diagnostic]:
     said = ", ".join(f"{a / scale:.4g}..{b / scale:.4g}{unit}" for a, b in gaps[:3])
     return [Diagnostic("W201", f"no set of '{feature.name}' covers {said}",
                        feature.decl.name.span)]
+
+
+def _snap(x: float, marks: list[float], step: float) -> float:
+    near = min(marks, key=lambda m: abs(m - x))
+    return near if abs(near - x) <= step * 1.5 else x
 
 
 def _display_scale(feature: Feature) -> float:

@@ -84,7 +84,6 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None
         loaded.diagnostics.extend(error.diagnostics)
         return
     done[key] = rule_file
-    loaded.files.append(rule_file)
     loaded.uses[key] = []
     for use in rule_file.of_type(ast.Use):
         target = path.parent / use.target
@@ -103,3 +102,5 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None
             continue
         loaded.uses[key].append(target_key)
         _load_one(target, loaded, done, chain)
+    # After its includes, so that a definition repeated here is the one reported twice.
+    loaded.files.append(rule_file)

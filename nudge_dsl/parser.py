@@ -118,6 +118,23 @@ def _unknown_unit(text: str, path: Path, line: int, column: int, word: str) -> D
     return None
 
 
+def _accepted(error: UnexpectedToken) -> set[str]:
+    """The terminals that would really have been accepted here.
+
+    LALR merges look-aheads between states, so `error.expected` can list tokens that would
+    fail one step later; asking the interactive parser gives the honest set.
+    """
+    parser = getattr(error, "interactive_parser", None)
+    if parser is not None:
+        try:
+            accepted = set(parser.accepts())
+        except Exception:  # noqa: BLE001 - fall back to lark's own list
+            accepted = set()
+        if accepted:
+            return accepted
+    return set(error.expected)
+
+
 def _describe(error: UnexpectedInput, text: str, path: Path) -> Diagnostic:
     line = max(getattr(error, "line", 1) or 1, 1)
     column = max(getattr(error, "column", 1) or 1, 1)
@@ -141,7 +158,7 @@ def _describe(error: UnexpectedInput, text: str, path: Path) -> Diagnostic:
             unit = _unknown_unit(text, path, wline, wcol, word)
             if unit:
                 return unit
-        message = f"expected {_words(set(error.expected))}, found '{found}'"
+        message = f"expected {_words(_accepted(error))}, found '{found}'"
         return Diagnostic("E001", message, point_span(path, line, column, max(len(found), 1)))
     if isinstance(error, UnexpectedEOF) or (
         isinstance(error, UnexpectedToken) and error.token.type == "$END"
