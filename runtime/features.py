@@ -1,5 +1,9 @@
 """The impulse features the fuzzy rule files name (table in `nudge.runtime.preprocessing`).
 
+`FEATURE_NAMES` are the fifteen features of the preprocessing contract; `EXTRA_FEATURE_NAMES`
+are four more that the shipped rules (rules/features.nudge) also read, derived from the same
+inputs: `force_axis`, `velocity_skew`, `axis_angle`, `normal_angle`.
+
 Pure functions of the application point, the mean force, the direction of travel, the
 current `Path` and the previous impulse, so that they can be tested without a detector.
 The "would-be" features (box corners, hypotenuse, side) use the rectangle (+-w/2, +-h/2)
@@ -21,7 +25,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "AXIS_CHANGES",
+    "EXTRA_FEATURE_NAMES",
     "FEATURE_NAMES",
+    "CENTER_RADIUS",
     "NO_PREVIOUS_S",
     "QUADRANTS",
     "SIDES",
@@ -37,12 +43,14 @@ FEATURE_NAMES = (
     "corner_distance", "box_corner_distance", "hypotenuse_distance", "hypotenuse_angle",
     "quadrant", "side", "side_kind", "previous_side", "axis_change", "since_previous",
 )
+EXTRA_FEATURE_NAMES = ("force_axis", "velocity_skew", "axis_angle", "normal_angle")
 QUADRANTS = ("upper_left", "upper_right", "lower_left", "lower_right")
 SIDES = ("top", "bottom", "left", "right")
 SIDE_KINDS = ("horizontal", "vertical", "diagonal")
 SIDE_RELATIONS = ("none", "same", "opposite", "adjacent")
 AXIS_CHANGES = ("none", "same", "alternate")
 NO_PREVIOUS_S = 1e3  # [s] since_previous when there is no previous impulse
+CENTER_RADIUS = 0.1  # share of min(w, h) within which radial_angle uses the path normal
 _OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
 _UP = np.array([0.0, 1.0])
 
@@ -61,6 +69,12 @@ def force_axis(force: np.ndarray | tuple[float, float]) -> str:
     return "horizontal" if abs(force[0]) >= abs(force[1]) else "vertical"
 
 
+def _skew_deg(angle: float) -> float:
+    """Distance in degrees from `angle` to the nearest multiple of 90, in [0, 45]."""
+    r = angle % 90.0
+    return min(r, 90.0 - r)
+
+
 def side_relation(side: str, previous: str | None) -> str:
     """"none", "same", "opposite" or "adjacent" relation of two rectangle sides."""
     if previous is None:
@@ -73,10 +87,16 @@ def side_relation(side: str, previous: str | None) -> str:
 def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray,
                      path: Path, *, duration: float, t_start: float,
                      previous: Impulse | None) -> dict[str, float | str]:
-    """All of FEATURE_NAMES for one impulse; `previous` is None outside the memory window."""
+    """FEATURE_NAMES and EXTRA_FEATURE_NAMES for one impulse.
+
+    `previous` is None when there is no previous impulse within the memory window.
+    """
     corners, sides, hyp, scale = _box(path)
     rel = point - path.center
-    outward = rel if np.hypot(*rel) > 1e-9 else _UP  # at the centre, call "outward" up
+    # near the centre (the middle of the triangle's hypotenuse) point - centre has no stable
+    # direction; the path's own outward normal stands in for it there
+    near_center = np.hypot(*rel) < CENTER_RADIUS * scale
+    outward = path.outward_normal(point) if near_center else rel
     quadrant = ("upper" if rel[1] >= 0 else "lower") + "_" + ("right" if rel[0] >= 0
                                                               else "left")
     side = min(SIDES, key=lambda name: sides[name].distance(point))
@@ -86,8 +106,9 @@ def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray
     else:
         same = force_axis(force) == force_axis(previous.mean_force)
         axis_change = "same" if same else "alternate"
+    velocity_angle = signed_angle_deg(direction, force)
     return {
-        "velocity_angle": signed_angle_deg(direction, force),
+        "velocity_angle": velocity_angle,
         "radial_angle": signed_angle_deg(outward, force),
         "vertical_angle": signed_angle_deg(_UP, force),
         "magnitude": float(np.hypot(*force)),
@@ -102,4 +123,9 @@ def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray
         "previous_side": side_relation(side, prev_side if isinstance(prev_side, str) else None),
         "axis_change": axis_change,
         "since_previous": (t_start - previous.t_end) if previous is not None else NO_PREVIOUS_S,
+        # the extras read by the shipped rules
+        "force_axis": force_axis(force),
+        "velocity_skew": _skew_deg(velocity_angle),
+        "axis_angle": _skew_deg(signed_angle_deg(_UP, force)),
+        "normal_angle": signed_angle_deg(path.outward_normal(point), force),
     }

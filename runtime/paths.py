@@ -229,6 +229,19 @@ class Path:
         """Direction of travel on the segment nearest to `point`."""
         return self.nearest_segment(point).direction
 
+    def outward_normal(self, point: object) -> np.ndarray:
+        """Unit outward normal of the segment nearest to `point`.
+
+        Closed paths: the normal on the outer side of the travel direction (right-hand for a
+        counter-clockwise lap). Open paths: the normal pointing away from the corners' mean.
+        """
+        seg = self.nearest_segment(point)
+        normal = np.array([seg.direction[1], -seg.direction[0]])
+        if self.closed:
+            return normal if self.signed_area >= 0 else -normal
+        away = (seg.start + seg.end) / 2 - self.corners.mean(axis=0)
+        return normal if np.dot(normal, away) >= 0 else -normal
+
     def corner_distance(self, point: object) -> float:
         """[m] distance from `point` to the nearest corner of this path."""
         return float(np.min(np.linalg.norm(self.corners - as_point(point), axis=1)))

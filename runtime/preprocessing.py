@@ -32,6 +32,15 @@ Features (`Impulse.features`; angles in degrees, counter-clockwise positive):
 | axis_change | none, same, alternate | dominant force axis vs the previous impulse's |
 | since_previous | s | previous impulse's end to this start; 1e3 when none |
 
+Four extras that the shipped rules (rules/features.nudge) read, from the same inputs:
+
+| name | unit, values | meaning |
+|---|---|---|
+| force_axis | horizontal, vertical | dominant axis of the mean force |
+| velocity_skew | deg [0, 45] | from velocity_angle to the nearest multiple of 90 |
+| axis_angle | deg [0, 45] | from the force to the nearest of horizontal or vertical |
+| normal_angle | deg [-180, 180) | current path's outward normal at the point to force |
+
 The dominant axis is horizontal when abs(fx) >= abs(fz), else vertical. "Previous" means
 the last impulse that ended at most `memory` seconds (default 15 s) before this one started;
 older ones count as none. The application point is the force-weighted mean of the measured
@@ -45,11 +54,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from .features import FEATURE_NAMES, compute_features
+from .features import EXTRA_FEATURE_NAMES, FEATURE_NAMES, compute_features
 from .impulses import Impulse, ImpulseDetector, ImpulseWindow
 from .paths import Path
 
-__all__ = ["FEATURE_NAMES", "ForcePreprocessor", "Impulse", "TrackballPreprocessor"]
+__all__ = [
+    "EXTRA_FEATURE_NAMES",
+    "FEATURE_NAMES",
+    "ForcePreprocessor",
+    "Impulse",
+    "TrackballPreprocessor",
+]
 
 
 def _vec2(value: object) -> np.ndarray:
