@@ -33,7 +33,9 @@ __all__ = [
     "SIDES",
     "SIDE_KINDS",
     "SIDE_RELATIONS",
+    "ANGLE_FEATURE_NAMES",
     "compute_features",
+    "in_si",
     "force_axis",
     "side_relation",
 ]
@@ -44,6 +46,9 @@ FEATURE_NAMES = (
     "quadrant", "side", "side_kind", "previous_side", "axis_change", "since_previous",
 )
 EXTRA_FEATURE_NAMES = ("force_axis", "velocity_skew", "axis_angle", "normal_angle")
+# Computed in degrees for people and tests; `in_si` gives the rule files their SI radians.
+ANGLE_FEATURE_NAMES = ("velocity_angle", "radial_angle", "vertical_angle", "hypotenuse_angle",
+                       "velocity_skew", "axis_angle", "normal_angle")
 QUADRANTS = ("upper_left", "upper_right", "lower_left", "lower_right")
 SIDES = ("top", "bottom", "left", "right")
 SIDE_KINDS = ("horizontal", "vertical", "diagonal")
@@ -62,6 +67,15 @@ def _box(path: Path) -> tuple[np.ndarray, dict[str, Segment], Segment, float]:
     sides = {"top": Segment(ur, ul), "bottom": Segment(ll, lr), "left": Segment(ul, ll),
              "right": Segment(lr, ur)}
     return np.array([ll, lr, ur, ul]), sides, Segment(ul, lr), 2 * min(w, h)
+
+
+def in_si(features: dict[str, float | str]) -> dict[str, float | str]:
+    """The same features with angles in radians, as every rule file and evaluator expects."""
+    out = dict(features)
+    for name in ANGLE_FEATURE_NAMES:
+        if name in out:
+            out[name] = float(np.radians(out[name]))
+    return out
 
 
 def force_axis(force: np.ndarray | tuple[float, float]) -> str:

@@ -1,0 +1,85 @@
+"""`nudge sim SCRIPT.yaml`: replay an impulse script and write what happened."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from nudge.dsl import NudgeError
+
+HELP = "replay an impulse script on a simulated robot and record the run"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("script", type=Path, help="impulse script (YAML)")
+    parser.add_argument("--backend", choices=("kinematic", "mujoco"), default=None,
+                        help="the plant: the script's choice, else the default")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder for events.jsonl, trace.csv and figure.png")
+    parser.add_argument("--seed", type=int, default=None, help="overrides the script's seed")
+    parser.add_argument("--rules", type=Path, default=None,
+                        help="folder of rule files (default: the script's, else the shipped)")
+    parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
+
+
+def run(args: argparse.Namespace) -> int:
+    from nudge.sim.replay import run_script
+    from nudge.sim.script import ScriptError, load_script
+
+    if not args.script.is_file():
+        print(f"nudge sim: {args.script}: no such file", file=sys.stderr)
+        return 2
+    try:
+        script = load_script(args.script)
+    except ScriptError as error:
+        print(f"nudge sim: {error}", file=sys.stderr)
+        return 1
+    try:
+        result = run_script(script, base=args.script.parent, backend=args.backend,
+                            seed=args.seed, rules=args.rules)
+    except NudgeError as error:
+        from nudge.dsl import check_paths
+
+        sources = {}
+        for diagnostic in error.diagnostics:
+            path = diagnostic.span.path
+            if path not in sources and path.is_file():
+                sources[path] = check_paths([path]).sources.get(path)
+            print(diagnostic.render(sources.get(path)), file=sys.stderr)
+        return 1
+    except FileNotFoundError as error:
+        print(f"nudge sim: {error}", file=sys.stderr)
+        return 2
+    _summarise(result)
+    if args.out is not None:
+        result.write(args.out)
+        print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
+        if not args.no_plot:
+            try:
+                from nudge.sim.plots import draw_run
+            except ModuleNotFoundError:
+                return 0
+            print(f"wrote {draw_run(args.out)}")
+    return 0
+
+
+def _summarise(result) -> None:
+    events = result.events
+    start = events.of_kind("start")[0]
+    end = events.of_kind("end")[0]
+    print(f"{start['shape']} -> {end['shape']} in {result.script.duration:g} s "
+          f"({start['backend']} backend, seed {start['seed']})")
+    for event in events.events:
+        if event["kind"] == "shape":
+            print(f"  {event['t']:7.2f} s  shape {event['from']} -> {event['to']}")
+        elif event["kind"] == "param":
+            how = "reflex" if event["reflex"] else "vote"
+            print(f"  {event['t']:7.2f} s  {event['name']} {event['from']:.3f} -> "
+                  f"{event['to']:.3f} ({event['agent']}, {how})")
+        elif event["kind"] in ("agent_fault", "reconfigure", "reconfigure_failed",
+                               "impulse_not_fired"):
+            detail = {k: v for k, v in event.items() if k not in ("t", "kind")}
+            print(f"  {event['t']:7.2f} s  {event['kind']} {detail}")
+    impulses = len(events.of_kind("impulse"))
+    print(f"  {impulses} impulse{'s' * (impulses != 1)} detected")

@@ -1,0 +1,134 @@
+"""The blackboard: the only way agents talk to each other.
+
+The paper's agents share Chimera state variables: named values that any agent may read and
+the owner overwrites, with no queues and no synchronisation. We keep that model: an entry is
+(key, value, time written, writer), the latest write wins, and a missing key reads as
+`None`: the virtual sensor "looks disconnected" and the reader carries on.
+
+As in py_trees, every agent registers the keys it reads and writes through a `Client`; a read
+or write outside its registration raises `UndeclaredKeyError`. Unlike py_trees the blackboard
+is an instance, not class-level global state, so that two networks (or two tests) never
+share values. Storage sits behind the small `Store` protocol so that a distributed transport
+could replace the in-process dictionary without touching any agent. Keys may be registered
+with a trailing `*` to cover a family (`request.*`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    key: str
+    value: Any
+    t: float  # simulated time of the write [s]
+    writer: str
+
+
+class UndeclaredKeyError(KeyError):
+    """An agent touched a key it did not register; the message lists what it did register."""
+
+
+class Store(Protocol):
+    """Where entries live. In-process here; a network transport could implement the same."""
+
+    def get(self, key: str) -> Entry | None: ...
+
+    def put(self, entry: Entry) -> None: ...
+
+    def delete(self, key: str) -> None: ...
+
+    def keys(self) -> Iterable[str]: ...
+
+
+class InProcessStore:
+    def __init__(self) -> None:
+        self._entries: dict[str, Entry] = {}
+
+    def get(self, key: str) -> Entry | None:
+        return self._entries.get(key)
+
+    def put(self, entry: Entry) -> None:
+        self._entries[entry.key] = entry
+
+    def delete(self, key: str) -> None:
+        self._entries.pop(key, None)
+
+    def keys(self) -> Iterator[str]:
+        return iter(list(self._entries))
+
+
+def _covers(patterns: frozenset[str], prefixes: tuple[str, ...], key: str) -> bool:
+    return key in patterns or any(key.startswith(prefix) for prefix in prefixes)
+
+
+class Client:
+    """One agent's view of the blackboard: only the keys it registered."""
+
+    def __init__(self, board: Blackboard, name: str, reads: Iterable[str],
+                 writes: Iterable[str]):
+        self.board = board
+        self.name = name
+        self.reads = frozenset(reads)
+        self.writes = frozenset(writes)
+        self._read_prefixes = tuple(k[:-1] for k in self.reads | self.writes if k.endswith("*"))
+        self._write_prefixes = tuple(k[:-1] for k in self.writes if k.endswith("*"))
+
+    def _check(self, key: str, writing: bool) -> None:
+        allowed = (_covers(self.writes, self._write_prefixes, key) if writing else
+                   _covers(self.reads | self.writes, self._read_prefixes, key))
+        if not allowed:
+            mode = "write" if writing else "read"
+            declared = sorted(self.writes if writing else self.reads | self.writes)
+            raise UndeclaredKeyError(f"agent '{self.name}' may not {mode} '{key}'; it declared: "
+                                     f"{', '.join(declared) or 'nothing'}")
+
+    def get(self, key: str, default: Any = None) -> Any:
+        self._check(key, writing=False)
+        entry = self.board.store.get(key)
+        return default if entry is None else entry.value
+
+    def entry(self, key: str) -> Entry | None:
+        self._check(key, writing=False)
+        return self.board.store.get(key)
+
+    def keys(self, prefix: str) -> list[str]:
+        """Keys present now under a registered family prefix (`request.`), sorted."""
+        self._check(prefix + "*" if not prefix.endswith("*") else prefix, writing=False)
+        return sorted(k for k in self.board.store.keys() if k.startswith(prefix))
+
+    def set(self, key: str, value: Any) -> None:
+        self._check(key, writing=True)
+        self.board.store.put(Entry(key, value, self.board.now(), self.name))
+
+    def clear(self, key: str) -> None:
+        self._check(key, writing=True)
+        self.board.store.delete(key)
+
+    def emit(self, kind: str, **fields: Any) -> None:
+        """Report an event for the run's log (shape and parameter changes, faults, ...)."""
+        self.board.emit(kind, source=self.name, **fields)
+
+
+class Blackboard:
+    def __init__(self, *, clock: Callable[[], float] = lambda: 0.0, store: Store | None = None,
+                 on_event: Callable[[str, dict], None] | None = None):
+        self.store: Store = store or InProcessStore()
+        self.now = clock
+        self._on_event = on_event
+
+    def client(self, name: str, *, reads: Iterable[str] = (),
+               writes: Iterable[str] = ()) -> Client:
+        return Client(self, name, reads, writes)
+
+    def emit(self, kind: str, **fields: Any) -> None:
+        if self._on_event is not None:
+            self._on_event(kind, {"t": self.now(), **fields})
+
+    def snapshot(self) -> dict[str, Entry]:
+        """Every entry now: for recording and debugging, not for agents."""
+        return {key: entry for key in self.store.keys()
+                if (entry := self.store.get(key)) is not None}

@@ -1,0 +1,143 @@
+"""Assembling a running network from rule files, and changing it while it runs.
+
+`Network` owns the blackboard and the scheduler, builds one shell per agent of the rule
+files, plus carttraj and preprocessing, and gives the start shape's voter the token. It
+also contains faults: an agent that raises is recorded as an `agent_fault` event and stops,
+and the rest run on. Agents can be added, removed or replaced at run time (the paper's
+Onika reconfiguration) by name or from a rule file.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from nudge.dsl import CompiledAgent, Program, compile_program, load_program
+
+from . import keys
+from .blackboard import Blackboard
+from .carttraj import CartTraj
+from .scheduler import Scheduler, Task
+from .shell import AgentShell, make_agent
+from .utility_agents import CartTrajAgent, PreprocessingAgent
+
+
+@dataclass(frozen=True, slots=True)
+class Rates:
+    """Periods of the agent kinds [s], after the paper's section 5 figures."""
+
+    perception: float = 1 / 30  # shape and parameter agents: tens of Hz
+    sensor: float = 1 / 20  # virtual sensors such as confusion
+    preprocessing: float = 1 / 500  # a few hundred Hz
+    carttraj: float = 1e-3  # at the servo's rate
+
+
+def _phase(name: str, period: float) -> float:
+    """A fixed, name-derived phase, so agents are not all due at the same instant."""
+    return (zlib.crc32(name.encode()) % 1000) / 1000.0 * period
+
+
+class Network:
+    def __init__(self, program: Program, *, start_shape: str, traj: CartTraj,
+                 rates: Rates = Rates(), jitter: float = 0.0, seed: int = 0,
+                 on_event: Callable[[str, dict], None] | None = None,
+                 preprocessor=None):
+        self.program = program
+        self.rates = rates
+        self.events = on_event
+        self.scheduler = Scheduler(jitter=jitter, seed=seed, on_error=self._fault)
+        self.board = Blackboard(clock=lambda: self.scheduler.now, on_event=self._event)
+        self.agents: dict[str, AgentShell] = {}
+        compiled = compile_program(program)
+        for name in sorted(compiled.agents):
+            self.add_agent(compiled.agents[name])
+        self.carttraj = CartTrajAgent(traj, self.board, period=rates.carttraj)
+        self.preprocessing = PreprocessingAgent(self.board, preprocessor,
+                                                period=rates.preprocessing)
+        for utility in (self.carttraj, self.preprocessing):
+            self.scheduler.add(utility.name, utility.period, utility.tick,
+                               phase=_phase(utility.name, utility.period))
+        self._hand_token(start_shape)
+
+    @classmethod
+    def from_rules(cls, paths: Iterable[str | Path], **kwargs) -> Network:
+        return cls(load_program(paths), **kwargs)
+
+    def _event(self, kind: str, fields: dict) -> None:
+        if self.events is not None:
+            fields.pop("source", None)
+            self.events(kind, fields)
+
+    def _hand_token(self, shape: str) -> None:
+        setup = self.board.client("setup", writes=[keys.TOKEN, keys.SHAPE,
+                                                   keys.RUNNER_UP_CONFIDENCE])
+        setup.set(keys.SHAPE, shape)
+        setup.set(keys.RUNNER_UP_CONFIDENCE, 0.0)
+        holders = [a for a in self.agents.values()
+                   if a.spec.kind == "shape" and a.spec.votes_for == shape]
+        if holders:
+            setup.set(keys.TOKEN, holders[0].name)
+            holders[0].confidence = holders[0].spec.floor
+
+    # ---- reconfiguration ------------------------------------------------------------------
+    def add_agent(self, compiled: CompiledAgent) -> AgentShell:
+        name = compiled.agent.name
+        if name in self.agents:
+            raise ValueError(f"an agent named '{name}' is already running; replace it instead")
+        period = self.rates.sensor if compiled.agent.kind == "sensor" else self.rates.perception
+        shell = make_agent(compiled, self.board, self.program.features, period=period,
+                           phase=_phase(name, period))
+        self.agents[name] = shell
+        self.scheduler.add(name, period, shell.tick,
+                           phase=max(self.scheduler.now, shell.phase))
+        return shell
+
+    def remove_agent(self, name: str) -> None:
+        if name not in self.agents:
+            raise KeyError(f"no agent named '{name}' is running; running: "
+                           f"{', '.join(sorted(self.agents))}")
+        self.scheduler.remove(name)
+        shell = self.agents.pop(name)
+        shell.client.set(keys.confidence(name), None)
+
+    def replace_agent(self, compiled: CompiledAgent) -> AgentShell:
+        """Swap an agent for a new version, keeping its confidence (and so the token)."""
+        old = self.agents.get(compiled.agent.name)
+        if old is not None:
+            self.remove_agent(old.name)
+        shell = self.add_agent(compiled)
+        if old is not None:
+            shell.confidence = old.confidence
+        return shell
+
+    def load_agents(self, path: str | Path) -> list[AgentShell]:
+        """Add or replace every agent of a rule file (it may `use` shared definitions)."""
+        program = load_program([path])
+        compiled = compile_program(program)
+        for name, feature in program.features.items():
+            self.program.features.setdefault(name, feature)
+        return [self.replace_agent(agent) for agent in compiled.agents.values()]
+
+    # ---- running -------------------------------------------------------------------------------
+    def _fault(self, task: Task, t: float, error: BaseException) -> None:
+        """Contain a perception agent's failure; anything else (a backend) is fatal."""
+        if task.name not in self.agents:
+            raise error
+        self.scheduler.remove(task.name)
+        self.agents.pop(task.name, None)
+        self._event("agent_fault", {"t": t, "agent": task.name,
+                                    "error": f"{type(error).__name__}: {error}"})
+
+    def add_task(self, name: str, period: float, fn, *, phase: float = 0.0) -> None:
+        """A task that is not an agent of the rule files: a backend, a recorder, a script."""
+        self.scheduler.add(name, period, fn, phase=phase)
+
+    def run_until(self, t_end: float) -> None:
+        self.scheduler.run_until(t_end)
+
+    def value(self, key: str):
+        """Read any blackboard value from outside the network (tests, recording)."""
+        entry = self.board.store.get(key)
+        return None if entry is None else entry.value

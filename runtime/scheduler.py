@@ -1,0 +1,92 @@
+"""Periodic tasks in simulated time: every agent runs at its own rate and phase.
+
+The paper's agents are unsynchronised periodic tasks on several processors (the servo near
+1 kHz, the slow dynamics near 100 Hz, preprocessing some hundreds of Hz, perception tens of
+Hz). Here they share one simulated clock: each task fires at phase + k * period, tasks due at
+the same instant run in the order they were added, and nothing depends on the wall clock, so
+a run is deterministic. `jitter` perturbs every period by a seeded random fraction, so tests
+can show that decisions do not hang on the relative timing of agents.
+
+A task that raises is not the scheduler's business: `on_error` decides (the network records a
+fault and removes the agent); without it the error propagates.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+TaskFn = Callable[[float], None]
+
+
+@dataclass
+class Task:
+    name: str
+    period: float  # [s]
+    fn: TaskFn
+    phase: float = 0.0  # [s] first activation
+    runs: int = 0
+    _next: float = field(default=0.0, repr=False)
+
+
+class Scheduler:
+    def __init__(self, *, jitter: float = 0.0, seed: int = 0,
+                 on_error: Callable[[Task, float, BaseException], None] | None = None):
+        if not 0.0 <= jitter < 1.0:
+            raise ValueError(f"jitter is a fraction of the period in [0, 1), got {jitter}")
+        self.jitter = jitter
+        self.on_error = on_error
+        self.now = 0.0
+        self._rng = np.random.default_rng(seed)
+        self._tasks: dict[str, Task] = {}
+        self._heap: list[tuple[float, int, str]] = []
+        self._order = itertools.count()
+
+    @property
+    def tasks(self) -> dict[str, Task]:
+        return dict(self._tasks)
+
+    def add(self, name: str, period: float, fn: TaskFn, *, phase: float = 0.0) -> Task:
+        if name in self._tasks:
+            raise ValueError(f"a task named '{name}' is already scheduled")
+        if period <= 0:
+            raise ValueError(f"task '{name}': period must be positive, got {period}")
+        task = Task(name, period, fn, phase)
+        task._next = max(self.now, phase)
+        self._tasks[name] = task
+        heapq.heappush(self._heap, (task._next, next(self._order), name))
+        return task
+
+    def remove(self, name: str) -> None:
+        """Stop a task; its pending activation is dropped lazily."""
+        self._tasks.pop(name, None)
+
+    def _step_period(self, task: Task) -> float:
+        if self.jitter == 0.0:
+            return task.period
+        return task.period * (1.0 + self._rng.uniform(-self.jitter, self.jitter))
+
+    def run_until(self, t_end: float) -> None:
+        """Run every activation due at or before `t_end`, in time order."""
+        heap = self._heap
+        while heap and heap[0][0] <= t_end + 1e-12:
+            t, _, name = heapq.heappop(heap)
+            task = self._tasks.get(name)
+            if task is None or task._next != t:
+                continue  # removed, or replaced by a task of the same name
+            self.now = t
+            try:
+                task.fn(t)
+            except Exception as error:  # noqa: BLE001 - handed to on_error
+                if self.on_error is None:
+                    raise
+                self.on_error(task, t, error)
+            task.runs += 1
+            if name in self._tasks and self._tasks[name] is task:
+                task._next = t + self._step_period(task)
+                heapq.heappush(heap, (task._next, next(self._order), name))
+        self.now = max(self.now, t_end)

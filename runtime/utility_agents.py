@@ -1,0 +1,124 @@
+"""The utility agents of the paper's Figure 2: carttraj and the preprocessors as agents.
+
+They wrap the pure classes (`CartTraj`, `ForcePreprocessor`, `TrackballPreprocessor`) so that
+their inputs and outputs are blackboard keys: carttraj reads the agreed shape and the change
+requests and publishes the reference and the path; preprocessing reads the wrench (or the
+trackball), the end effector's state and the path, and publishes impulses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+from . import keys
+from .blackboard import Blackboard
+from .carttraj import CartTraj
+from .features import in_si
+from .preprocessing import ForcePreprocessor
+from .records import ChangeRequests, ImpulseRecord
+
+TRACKBALL = "trackball"  # raw trackball / 6-DOF mouse reading, for pretb
+
+
+class CartTrajAgent:
+    """Turns the agreed shape and parameters into the reference path (paper, section 4.3)."""
+
+    name = "carttraj"
+
+    def __init__(self, traj: CartTraj, board: Blackboard, *, period: float = 1e-3,
+                 phase: float = 0.0):
+        self.traj = traj
+        self.period = period
+        self.phase = phase
+        self.client = board.client(
+            self.name, reads=[keys.SHAPE, keys.REQUEST + "*"],
+            writes=[keys.REFERENCE, keys.PATH, keys.PARAM + "*"])
+        self._seen: dict[str, int] = {}
+        self._publish_path()
+
+    def _publish_path(self) -> None:
+        self.client.set(keys.PATH, self.traj.path)
+        for name, value in asdict(self.traj.params).items():
+            self.client.set(keys.param(name), value)
+
+    def tick(self, t: float) -> None:
+        changed = False
+        shape = self.client.get(keys.SHAPE)
+        if shape is not None and shape != self.traj.family:
+            self.traj.set_path(t, family=shape)
+            changed = True
+        for key in self.client.keys(keys.REQUEST):
+            requests: ChangeRequests = self.client.get(key)
+            last = self._seen.get(key, 0)
+            for change in requests.changes:
+                if change.seq > last:
+                    changed |= self._apply(t, requests.agent, change)
+            if requests.changes:
+                self._seen[key] = requests.changes[-1].seq
+        if changed:
+            self._publish_path()
+        position, velocity, acceleration = self.traj.reference(t)
+        self.client.set(keys.REFERENCE, (position, velocity, acceleration))
+
+    def _apply(self, t: float, agent: str, change) -> bool:
+        params = asdict(self.traj.params)
+        if change.parameter not in params:
+            self.client.emit("request_ignored", agent=agent, parameter=change.parameter,
+                             reason=f"carttraj has no parameter '{change.parameter}'; it has "
+                                    f"{', '.join(params)}")
+            return False
+        before = params[change.parameter]
+        result = self.traj.set_path(t, **{change.parameter: before + change.delta})
+        after = asdict(result.params)[change.parameter]
+        if after == before:
+            self.client.emit("request_ignored", agent=agent, parameter=change.parameter,
+                             reason="already at its bound")
+            return False
+        self.client.emit("param", name=change.parameter, **{"from": round(before, 6),
+                         "to": round(after, 6)}, agent=agent, reflex=change.reflex,
+                         clamped=change.parameter in result.clamped)
+        return True
+
+
+class PreprocessingAgent:
+    """preft (force/torque sensor) or pretb (trackball): impulses out of a raw stream."""
+
+    def __init__(self, board: Blackboard, preprocessor: ForcePreprocessor | None = None, *,
+                 source_key: str = keys.WRENCH, name: str = "preft", period: float = 2e-3,
+                 phase: float = 0.0):
+        self.name = name
+        self.period = period
+        self.phase = phase
+        self.pre = preprocessor or ForcePreprocessor()
+        self.source_key = source_key
+        self.client = board.client(
+            name, reads=[source_key, keys.EE_POSITION, keys.EE_VELOCITY, keys.PATH],
+            writes=[keys.IMPULSE])
+        self.count = 0
+
+    def tick(self, t: float) -> None:
+        reading = self.client.get(self.source_key)
+        position = self.client.get(keys.EE_POSITION)
+        path = self.client.get(keys.PATH)
+        if reading is None or position is None or path is None:
+            return  # a disconnected sensor: nothing to detect
+        velocity = self.client.get(keys.EE_VELOCITY)
+        impulse = self.pre.update(t, reading, position,
+                                  velocity if velocity is not None else np.zeros(2), path)
+        if impulse is None:
+            return
+        self.count += 1
+        record = ImpulseRecord(self.count, impulse.t_start, impulse.t_end, impulse.point,
+                               impulse.mean_force, impulse.magnitude, impulse.duration,
+                               in_si(impulse.features))
+        self.client.set(keys.IMPULSE, record)
+        self.client.emit("impulse", t=round(record.t_end, 6), index=record.index,
+                         t_start=round(record.t_start, 6),
+                         point=[round(v, 6) for v in record.point],
+                         force=[round(v, 4) for v in record.force],
+                         magnitude=round(record.magnitude, 4),
+                         duration=round(record.duration, 4),
+                         features={k: (round(v, 6) if isinstance(v, float) else v)
+                                   for k, v in record.features.items()})

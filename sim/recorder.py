@@ -1,0 +1,69 @@
+"""Recording a run: `events.jsonl` (what happened) and `trace.csv` (time series).
+
+Both are written so that the same script and seed give the same bytes: events are plain
+JSON with sorted keys after `t` and `kind`, floats already rounded by their writers, and
+the trace uses a fixed column order and number format.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+# The fixed columns; the trajectory's parameters and every agent's confidence follow.
+TRACE_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz", "shape")
+
+
+@dataclass
+class EventLog:
+    events: list[dict] = field(default_factory=list)
+
+    def __call__(self, kind: str, fields: dict) -> None:
+        event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
+        event.update(sorted(fields.items()))
+        self.events.append(event)
+
+    def of_kind(self, kind: str) -> list[dict]:
+        return [e for e in self.events if e["kind"] == kind]
+
+    def dumps(self) -> str:
+        return "".join(json.dumps(e, separators=(", ", ": ")) + "\n" for e in self.events)
+
+
+class TraceRecorder:
+    """Samples the run at a fixed rate; `sample` is a callable giving one row's values."""
+
+    def __init__(self, columns: tuple[str, ...], sample: Callable[[float], list | None], *,
+                 period: float = 0.01):
+        self.name = "recorder"
+        self.period = period
+        self.columns = columns
+        self._sample = sample
+        self.rows: list[list] = []
+
+    def tick(self, t: float) -> None:
+        row = self._sample(t)
+        if row is not None:
+            self.rows.append(row)
+
+    def dumps(self) -> str:
+        lines = [",".join(self.columns)]
+        for row in self.rows:
+            lines.append(",".join(_cell(v) for v in row))
+        return "\n".join(lines) + "\n"
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def write_run(out_dir: Path, events: EventLog, trace: TraceRecorder) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "events.jsonl").write_text(events.dumps(), encoding="utf-8")
+    (out_dir / "trace.csv").write_text(trace.dumps(), encoding="utf-8")

@@ -1,0 +1,131 @@
+"""Replaying an impulse script: network, backend, operator and recorder on one clock.
+
+`run_script` builds the agent network from the rule files, the chosen backend (the plant the
+operator pushes on) and the scripted operator, runs them for the script's duration in
+simulated time, and returns the event log and the trace. Nothing here depends on which
+shapes or parameters exist: they come from the rule files and the path registry.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from nudge.dsl import load_program
+from nudge.rules import rules_dir
+from nudge.runtime import keys
+from nudge.runtime.carttraj import CartTraj
+from nudge.runtime.network import Network
+
+from .kinematic import KinematicBackend
+from .operator import ScriptedOperator
+from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, write_run
+from .script import Script
+
+DEFAULT_BACKEND = "kinematic"
+TRACE_PERIOD = 0.01  # [s] 100 Hz
+DIRECTIVE_PERIOD = 0.01  # [s] how often due directives are looked for
+
+
+def _kinematic(network: Network, operator: ScriptedOperator, script: Script, seed: int):
+    return KinematicBackend(network.board, operator, seed=seed, noise=script.noise)
+
+
+def _mujoco(network: Network, operator: ScriptedOperator, script: Script, seed: int):
+    from .mujoco_backend import MujocoBackend  # heavy: imported only when asked for
+
+    return MujocoBackend(network, operator, seed=seed, noise=script.noise)
+
+
+BACKENDS: dict[str, Callable] = {"kinematic": _kinematic, "mujoco": _mujoco}
+
+
+@dataclass
+class RunResult:
+    script: Script
+    events: EventLog
+    trace: TraceRecorder
+    network: Network
+    backend: object
+
+    def write(self, out_dir: Path) -> None:
+        write_run(out_dir, self.events, self.trace)
+
+
+def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
+               seed: int | None = None, rules: Path | None = None) -> RunResult:
+    seed = script.seed if seed is None else seed
+    backend_name = backend or script.backend or DEFAULT_BACKEND
+    rules_path = rules or script.resolve(base) or rules_dir()
+    program = load_program([rules_path])
+    start = script.start
+    traj = CartTraj(start.shape, width=start.width, height=start.height,
+                    thickness=start.thickness, period=script.period)
+    events = EventLog()
+    network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
+                      seed=seed, on_event=events)
+    operator = ScriptedOperator(script.impulses)
+    plant = BACKENDS[backend_name](network, operator, script, seed)
+    for task in getattr(plant, "tasks", lambda: [plant])():
+        network.add_task(task.name, task.period, task.tick)
+    _schedule_directives(network, script, base)
+    agents = sorted(network.agents)
+    parameters = tuple(asdict(traj.params))
+    recorder = TraceRecorder(
+        TRACE_COLUMNS + parameters + tuple(keys.confidence(a) for a in agents)
+        + (keys.RUNNER_UP_CONFIDENCE,),
+        _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
+    network.add_task(recorder.name, recorder.period, recorder.tick)
+    params = {k: round(v, 6) for k, v in asdict(traj.params).items()}
+    events("start", {"t": 0.0, "shape": start.shape, "params": params,
+                     "period": script.period, "seed": seed, "backend": backend_name,
+                     "agents": agents})
+    network.run_until(script.duration)
+    for number in operator.unfired():
+        events("impulse_not_fired", {"t": script.duration, "number": number})
+    final = {k: round(v, 6) for k, v in asdict(traj.params).items()}
+    events("end", {"t": script.duration, "shape": traj.family, "params": final})
+    return RunResult(script, events, recorder, network, plant)
+
+
+def _sampler(network: Network, plant, agents: list[str], parameters: tuple[str, ...]):
+    param_keys = [keys.param(name) for name in parameters]
+
+    def sample(t: float) -> list | None:
+        if network.value(keys.REFERENCE) is None:
+            return None  # nothing has moved yet
+        wrench = network.value(keys.WRENCH)
+        fx, fz = (float(wrench[0]), float(wrench[1])) if wrench is not None else (None, None)
+        row = [round(t, 6), float(plant.position[0]), float(plant.position[1]),
+               float(plant.reference[0]), float(plant.reference[1]), fx, fz,
+               network.value(keys.SHAPE)]
+        row += [network.value(k) for k in param_keys]
+        row += [network.value(keys.confidence(a)) for a in agents]
+        row.append(network.value(keys.RUNNER_UP_CONFIDENCE))
+        return row
+
+    return sample
+
+
+def _schedule_directives(network: Network, script: Script, base: Path) -> None:
+    pending = sorted(script.directives, key=lambda d: d.at)
+    if not pending:
+        return
+
+    def apply_due(t: float) -> None:
+        while pending and pending[0].at <= t + 1e-9:
+            directive = pending.pop(0)
+            try:
+                if directive.remove is not None:
+                    network.remove_agent(directive.remove)
+                    detail = {"remove": directive.remove}
+                else:
+                    added = network.load_agents(base / directive.add)
+                    detail = {"add": directive.add, "agents": sorted(a.name for a in added)}
+                network.board.emit("reconfigure", **detail)
+            except Exception as error:  # noqa: BLE001 - a bad directive is logged, not fatal
+                network.board.emit("reconfigure_failed", directive=directive.model_dump(
+                    exclude_none=True), error=f"{type(error).__name__}: {error}")
+
+    network.add_task("directives", DIRECTIVE_PERIOD, apply_due)

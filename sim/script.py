@@ -1,0 +1,117 @@
+"""Impulse scripts: what an operator does in a replayed session, as validated YAML.
+
+A script says where the robot starts, how long to run, and which nudges to give: at a time,
+or when the end effector passes near a point. Validation is pydantic's; a bad script is a
+`ScriptError` whose message names every bad field (`impulses.2.force: ...`), never a
+traceback.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+class ScriptError(ValueError):
+    """An impulse script that cannot be used; the message lists each problem by field."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Start(_Strict):
+    shape: str = Field(description="trajectory family to start on")
+    width: float = Field(0.30, gt=0, description="[m]")
+    height: float = Field(0.20, gt=0, description="[m]")
+    thickness: float = Field(0.06, gt=0, description="[m] (cross only)")
+
+
+class Impulse(_Strict):
+    """One nudge: a force in the path plane for `duration`, at `at` or near a point."""
+
+    force: tuple[float, float] = Field(description="[N] (fx, fz): x to the right, z up")
+    duration: float = Field(0.3, gt=0, le=5.0, description="[s]")
+    profile: Literal["half_sine", "square", "triangle"] = "half_sine"
+    at: float | None = Field(None, ge=0, description="[s] start time")
+    near: tuple[float, float] | None = Field(
+        None, description="[m] path point: fire as the end effector passes closest to it")
+    after: float | None = Field(None, ge=0, description="[s] with `near`: first pass after")
+    within: float = Field(0.05, gt=0, description="[m] with `near`: how close a pass counts")
+    label: str | None = None
+
+    @model_validator(mode="after")
+    def _one_trigger(self) -> Impulse:
+        if (self.at is None) == (self.near is None):
+            raise ValueError("give exactly one of 'at' (a time) or 'near' (a point)")
+        if self.after is not None and self.near is None:
+            raise ValueError("'after' goes with 'near'")
+        return self
+
+
+class Directive(_Strict):
+    """Reconfigure the network while it runs (the paper's Onika)."""
+
+    at: float = Field(ge=0, description="[s]")
+    remove: str | None = Field(None, description="name of a running agent to stop")
+    add: str | None = Field(None, description="rule file whose agents to add or replace")
+
+    @model_validator(mode="after")
+    def _one_action(self) -> Directive:
+        if (self.remove is None) == (self.add is None):
+            raise ValueError("give exactly one of 'remove' (an agent) or 'add' (a rule file)")
+        return self
+
+
+class Script(_Strict):
+    start: Start
+    period: float = Field(8.0, gt=0, description="[s] per lap")
+    duration: float = Field(gt=0, le=3600, description="[s] of simulated time")
+    seed: int = 0
+    backend: Literal["kinematic", "mujoco"] | None = None
+    rules: str | None = Field(None, description="folder of rule files (default: shipped)")
+    noise: float = Field(0.0, ge=0, description="[N] standard deviation of sensor noise")
+    jitter: float = Field(0.0, ge=0, lt=0.5, description="fraction of each agent period")
+    impulses: tuple[Impulse, ...] = ()
+    directives: tuple[Directive, ...] = ()
+    description: str | None = None
+
+    def resolve(self, base: Path) -> Path | None:
+        """The rules folder, relative to the script's own folder."""
+        return None if self.rules is None else (base / self.rules)
+
+
+def _describe(error: ValidationError) -> str:
+    lines = []
+    for problem in error.errors():
+        where = ".".join(str(part) for part in problem["loc"]) or "script"
+        lines.append(f"{where}: {problem['msg']}")
+    return "\n".join(lines)
+
+
+def parse_script(text: str, *, name: str = "script") -> Script:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+        raise ScriptError(f"{name}{where}: not valid YAML: "
+                          f"{getattr(error, 'problem', None) or error}") from None
+    if not isinstance(data, dict):
+        raise ScriptError(f"{name}: a script is a mapping with 'start', 'duration', ...")
+    try:
+        return Script.model_validate(data)
+    except ValidationError as error:
+        raise ScriptError(f"{name}: invalid script\n{_describe(error)}") from None
+
+
+def load_script(path: str | Path) -> Script:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ScriptError(f"{path}: cannot read: {error}") from None
+    return parse_script(text, name=str(path))
