@@ -19,4 +19,4 @@ impulses:
   # fall on a path that no longer passes their point and are logged as not fired).
   - {label: f3, near: [-0.15, 0.10], after: 14, force: [12, -8], duration: 0.3}
   - {label: f4, near: [0.15, 0.10], after: 18, force: [-11, -8], duration: 0.3}
-  - {label: f5, near: [0.15, -0.10], after: 22, force: [-12, 8], duration: 0.3}
+  - {label: f5, near: [0.15, -0.10], after: 22, within: 0.04, force: [-12, 8], duration: 0.3}

@@ -58,6 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return commands[args.command].run(args)
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # `nudge explain run | head`: the reader left; so do we
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as error:  # noqa: BLE001 - the last line of defence against tracebacks
         if os.environ.get("NUDGE_DEBUG"):
             traceback.print_exc()

@@ -99,8 +99,7 @@ class Network:
             raise KeyError(f"no agent named '{name}' is running; running: "
                            f"{', '.join(sorted(self.agents))}")
         self.scheduler.remove(name)
-        shell = self.agents.pop(name)
-        shell.client.set(keys.confidence(name), None)
+        self.agents.pop(name).retire()
 
     def replace_agent(self, compiled: CompiledAgent) -> AgentShell:
         """Swap an agent for a new version, keeping its confidence (and so the token)."""
@@ -126,7 +125,11 @@ class Network:
         if task.name not in self.agents:
             raise error
         self.scheduler.remove(task.name)
-        self.agents.pop(task.name, None)
+        shell = self.agents.pop(task.name)
+        try:
+            shell.retire()
+        except Exception:  # noqa: BLE001, S110 - a broken agent may fail to retire too
+            pass
         self._event("agent_fault", {"t": t, "agent": task.name,
                                     "error": f"{type(error).__name__}: {error}"})
 

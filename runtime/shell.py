@@ -111,6 +111,10 @@ class AgentShell:
     def act(self, t: float, values: dict[str, object]) -> None:
         """What this kind does after the impulse (if any) was taken in."""
 
+    def retire(self) -> None:
+        """Withdraw what this agent publishes, so that readers see it disconnected."""
+        self.client.clear(keys.confidence(self.name))
+
 
 class ShapeVoter(AgentShell):
     def reads(self) -> list[str]:
@@ -159,6 +163,12 @@ class ShapeVoter(AgentShell):
         self.client.clear(keys.RUNNER_UP)
         self.client.set(keys.RUNNER_UP_CONFIDENCE, 0.0)
 
+    def retire(self) -> None:
+        runner = self.client.get(keys.RUNNER_UP)
+        if runner is not None and runner.agent == self.name:
+            self._withdraw()
+        super().retire()
+
 
 class ParameterAgent(AgentShell):
     def act(self, t: float, values: dict[str, object]) -> None:
@@ -184,6 +194,10 @@ class SensorAgent(AgentShell):
         self.confidence = float(level)
         self.client.set(self.spec.publishes, self.confidence)
         self.client.set(keys.confidence(self.name), self.confidence)
+
+    def retire(self) -> None:
+        self.client.clear(self.spec.publishes)
+        super().retire()
 
 
 class _Rate:

@@ -80,7 +80,7 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
     params = {k: round(v, 6) for k, v in asdict(traj.params).items()}
     events("start", {"t": 0.0, "shape": start.shape, "params": params,
                      "period": script.period, "seed": seed, "backend": backend_name,
-                     "agents": agents})
+                     "agents": agents, "rules": str(rules or script.rules or "shipped")})
     network.run_until(script.duration)
     for number in operator.unfired():
         events("impulse_not_fired", {"t": script.duration, "number": number})

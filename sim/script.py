@@ -40,7 +40,7 @@ class Impulse(_Strict):
     near: tuple[float, float] | None = Field(
         None, description="[m] path point: fire as the end effector passes closest to it")
     after: float | None = Field(None, ge=0, description="[s] with `near`: first pass after")
-    within: float = Field(0.05, gt=0, description="[m] with `near`: how close a pass counts")
+    within: float = Field(0.02, gt=0, description="[m] with `near`: how close a pass counts")
     label: str | None = None
 
     @model_validator(mode="after")

@@ -1,0 +1,104 @@
+"""`nudge explain DIR`: for each impulse of a run, its features and what every agent made of it.
+
+"Which rules fired, and by how much" is what users of fuzzy systems ask for most; a run's
+`events.jsonl` already holds every evaluation, so this only reads and formats it. Feature
+values are shown in the units their rule file declares (degrees for angles, say).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+HELP = "explain a recorded run: each impulse's features and the rules that fired on it"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run", type=Path, help="a run folder written by `nudge sim --out`")
+    parser.add_argument("--rules", type=Path, default=None,
+                        help="rule files, for feature units (default: the run's, else shipped)")
+    parser.add_argument("--impulse", type=int, action="append", default=None,
+                        help="only this impulse (repeatable)")
+
+
+def run(args: argparse.Namespace) -> int:
+    path = args.run / "events.jsonl"
+    if not path.is_file():
+        print(f"nudge explain: {path}: no such file (is {args.run} a run folder?)",
+              file=sys.stderr)
+        return 2
+    events = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        try:
+            events.append(json.loads(line))
+        except json.JSONDecodeError as error:
+            print(f"nudge explain: {path}:{number}: not JSON ({error.msg})", file=sys.stderr)
+            return 1
+    units = _units(args.rules, events)
+    print("\n".join(explain(events, units, only=args.impulse)))
+    return 0
+
+
+def _units(rules: Path | None, events: list[dict]) -> dict[str, tuple[str, float]]:
+    """feature -> (unit symbol, SI value of one unit), from the rule files."""
+    from nudge.dsl import check_paths
+    from nudge.dsl.units import parse_unit
+    from nudge.rules import rules_dir
+
+    start = next((e for e in events if e.get("kind") == "start"), {})
+    given = rules or (Path(start["rules"]) if start.get("rules") not in (None, "shipped")
+                      else rules_dir())
+    try:
+        program = check_paths([given]).program
+    except FileNotFoundError:
+        program = None
+    if program is None:
+        return {}
+    return {name: (f.unit, parse_unit(f.unit).scale) for name, f in program.features.items()
+            if f.unit}
+
+
+def _value(name: str, value, units) -> str:
+    if isinstance(value, (int, float)) and name in units:
+        unit, scale = units[name]
+        return f"{value / scale:.4g} {unit}"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def explain(events: list[dict], units: dict, only: list[int] | None = None) -> list[str]:
+    lines: list[str] = []
+    evaluations: dict[int, list[dict]] = {}
+    for event in events:
+        if event.get("kind") == "evaluation":
+            evaluations.setdefault(event["impulse"], []).append(event)
+    for event in events:
+        kind = event.get("kind")
+        if kind == "impulse" and (only is None or event["index"] in only):
+            x, z = (1000 * v for v in event["point"])
+            fx, fz = event["force"]
+            lines.append(f"impulse {event['index']}: {event['t_start']:.2f}-{event['t']:.2f} s "
+                         f"at ({x:.0f}, {z:.0f}) mm, mean force ({fx:.1f}, {fz:.1f}) N, "
+                         f"|F| {event['magnitude']:.1f} N")
+            features = event.get("features", {})
+            shown = ", ".join(f"{k} {_value(k, v, units)}" for k, v in sorted(features.items()))
+            lines.append(f"  features: {shown}")
+            for evaluation in sorted(evaluations.get(event["index"], []),
+                                     key=lambda e: e["agent"]):
+                fired = ", ".join(f"{label} {a:.2f}" for label, a in evaluation["fired"])
+                change = evaluation["after"] - evaluation["before"]
+                lines.append(f"  {evaluation['agent']:<12} {evaluation['before']:+.3f} -> "
+                             f"{evaluation['after']:+.3f} ({change:+.3f})  "
+                             f"{fired or 'no rule fired'}")
+        elif kind == "shape" and only is None:
+            lines.append(f"=> {event['t']:.2f} s: shape {event['from']} -> {event['to']} "
+                         f"({event['agent']} {event['confidence']:.2f} beat "
+                         f"{event['holder_confidence']:.2f})")
+        elif kind == "param" and only is None:
+            how = "reflex" if event["reflex"] else "vote"
+            lines.append(f"=> {event['t']:.2f} s: {event['name']} {event['from']:.3f} -> "
+                         f"{event['to']:.3f} ({event['agent']}, {how})")
+    return lines

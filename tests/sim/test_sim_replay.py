@@ -1,0 +1,124 @@
+"""Replaying impulse scripts on the kinematic backend: examples, determinism, robustness."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from nudge.cli import main
+from nudge.sim.replay import run_script
+from nudge.sim.script import ScriptError, load_script, parse_script
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def replay(name: str, **kwargs):
+    script = load_script(EXAMPLES / f"{name}.yaml")
+    updates = {k: kwargs.pop(k) for k in ("jitter", "directives") if k in kwargs}
+    if updates:
+        script = script.model_copy(update=updates)
+    return run_script(script, base=EXAMPLES, backend=kwargs.pop("backend", "kinematic"),
+                      **kwargs)
+
+
+def shape_changes(result) -> list[tuple[str, str]]:
+    return [(e["from"], e["to"]) for e in result.events.of_kind("shape")]
+
+
+def impulses_before(result, t: float) -> int:
+    return sum(e["t"] <= t for e in result.events.of_kind("impulse"))
+
+
+def test_figure6_goes_triangle_rectangle_triangle_in_few_impulses():
+    result = replay("figure6")
+    assert shape_changes(result) == [("triangle", "rectangle"), ("rectangle", "triangle")]
+    first, second = (e["t"] for e in result.events.of_kind("shape"))
+    assert impulses_before(result, first) == 2  # f1 and f2 on the hypotenuse
+    assert 1 <= impulses_before(result, second) - 2 <= 3  # within f3, f4, f5
+    assert result.events.of_kind("param") == []
+
+
+def test_width_example_widens_by_reflex_then_by_vote():
+    result = replay("width")
+    changes = result.events.of_kind("param")
+    assert [(c["name"], c["reflex"]) for c in changes] == [("width", True), ("width", False)]
+    assert all(c["to"] > c["from"] for c in changes)
+    end = result.events.of_kind("end")[0]
+    assert end["shape"] == "rectangle" and end["params"]["height"] == 0.18
+    assert end["params"]["width"] > 0.24 + 0.04
+
+
+def test_thickness_example_thickens_then_thins_the_cross():
+    result = replay("thickness")
+    changes = [(c["name"], c["from"], c["to"]) for c in result.events.of_kind("param")]
+    assert changes == [("thickness", 0.06, 0.07), ("thickness", 0.07, 0.06)]
+    assert shape_changes(result) == []
+
+
+def test_pick_example_reaches_pick_and_place():
+    result = replay("pick")
+    assert shape_changes(result) == [("rectangle", "pick")]
+    assert impulses_before(result, result.events.of_kind("shape")[0]["t"]) == 2
+
+
+def test_same_script_and_seed_give_identical_logs(tmp_path):
+    first, second = replay("figure6"), replay("figure6")
+    first.write(tmp_path / "a")
+    second.write(tmp_path / "b")
+    for name in ("events.jsonl", "trace.csv"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    other = replay("figure6", seed=99)
+    assert other.events.dumps() != first.events.dumps()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_jittered_agent_rates_reach_the_same_shape_decisions(seed):
+    result = replay("figure6", jitter=0.3, seed=seed)
+    assert shape_changes(result) == [("triangle", "rectangle"), ("rectangle", "triangle")]
+
+
+def test_removing_the_confusion_agent_degrades_gracefully():
+    from nudge.sim.script import Directive
+
+    result = replay("figure6", directives=(Directive(at=0.5, remove="confusion"),))
+    assert [e.get("remove") for e in result.events.of_kind("reconfigure")] == ["confusion"]
+    assert result.events.of_kind("agent_fault") == []
+    assert shape_changes(result) == [("triangle", "rectangle"), ("rectangle", "triangle")]
+    late = [e for e in result.events.of_kind("evaluation") if e["t"] > 1.0]
+    fired = {label for e in late for label, _ in e["fired"]}
+    assert not fired & {"shapes_contending", "shapes_settled"}  # they read `confusion`
+
+
+@pytest.mark.parametrize(("text", "field"), [
+    ("start: {shape: rectangle}\nduration: -1\n", "duration"),
+    ("start: {shape: rectangle}\nduration: 5\nimpulses: [{force: [1, 2, 3], at: 1}]\n",
+     "impulses.0.force"),
+    ("start: {shape: rectangle}\nduration: 5\nimpulses: [{force: [1, 2]}]\n", "impulses.0"),
+    ("start: {shape: rectangle, widht: 0.3}\nduration: 5\n", "start.widht"),
+    ("duration: 5\n", "start"),
+])
+def test_a_bad_script_names_the_field(text, field):
+    with pytest.raises(ScriptError, match=rf"(?m)^{field}: "):
+        parse_script(text)
+
+
+def test_nudge_sim_reports_a_bad_script_with_exit_1(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("start: {shape: rectangle}\nduration: 5\nnoise: loud\n")
+    assert main(["sim", str(bad), "--backend", "kinematic"]) == 1
+    assert "noise: Input should be a valid number" in capsys.readouterr().err
+    assert main(["sim", str(tmp_path / "missing.yaml")]) == 2
+
+
+def test_nudge_sim_writes_a_run_that_explain_reads(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["sim", str(EXAMPLES / "width.yaml"), "--backend", "kinematic", "--out",
+                 str(out), "--no-plot"])
+    assert code == 0
+    assert (out / "events.jsonl").is_file() and (out / "trace.csv").is_file()
+    capsys.readouterr()
+    assert main(["explain", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "impulse 1:" in text and "stretch" in text and "velocity_angle" in text
+    assert "width 0.240 -> 0.261 (width, reflex)" in text
