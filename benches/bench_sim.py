@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
+
 from nudge.sim.dynamics import MujocoDynamics, PinocchioDynamics
 from nudge.sim.model import HOME_Q, load_model, reset_to
 from nudge.sim.opspace import OscLoop

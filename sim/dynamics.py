@@ -23,6 +23,7 @@ from typing import Protocol
 import mujoco
 import numpy as np
 import pinocchio as pin
+
 from nudge.sim.model import MODEL_PATH, TOOL_TIP_SITE, load_model, site_id
 
 

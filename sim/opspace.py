@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
+
 from nudge.sim.dynamics import Dynamics, MujocoDynamics
 from nudge.sim.model import TOOL_ROTATION, TOOL_TIP_SITE, OrientationError, site_id
 

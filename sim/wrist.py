@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
 from nudge.sim.model import (
     FORCE_SENSOR,
     SENSOR_SITE,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import pytest
+
 from nudge.sim.model import load_model
 
 

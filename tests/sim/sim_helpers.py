@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
 from nudge.sim.model import (
     PATH_X_AXIS,
     PATH_Z_AXIS,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
 from nudge.sim.dynamics import MujocoDynamics, PinocchioDynamics
 from nudge.sim.model import TOOL_TIP_SITE, site_id
 

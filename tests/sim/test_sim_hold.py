@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from nudge.sim.model import HOME_Q, orientation_error, reset_to
 from nudge.sim.opspace import OscLoop
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from nudge.sim.dynamics import MujocoDynamics
 from nudge.sim.model import HOME_Q, torque_limits
 from nudge.sim.opspace import OscTarget, OsPPos, OsSlow, Velos

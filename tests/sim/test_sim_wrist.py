@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from sim_helpers import PERIOD, start_on_rectangle, track_step
+
 from nudge.sim.model import PATH_X_AXIS, PATH_Z_AXIS, world_to_path_vector
 from nudge.sim.wrist import WristSensor, apply_tool_force
-from sim_helpers import PERIOD, start_on_rectangle, track_step
 
 PEAK = 15.0  # [N] half-sine peak
 DURATION = 0.3  # [s]
