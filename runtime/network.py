@@ -43,7 +43,7 @@ class Network:
     def __init__(self, program: Program, *, start_shape: str, traj: CartTraj,
                  rates: Rates = Rates(), jitter: float = 0.0, seed: int = 0,
                  on_event: Callable[[str, dict], None] | None = None,
-                 preprocessor=None):
+                 preprocessor=None, input_key: str = keys.WRENCH):
         self.program = program
         self.rates = rates
         self.events = on_event
@@ -54,8 +54,9 @@ class Network:
         for name in sorted(compiled.agents):
             self.add_agent(compiled.agents[name])
         self.carttraj = CartTrajAgent(traj, self.board, period=rates.carttraj)
-        self.preprocessing = PreprocessingAgent(self.board, preprocessor,
-                                                period=rates.preprocessing)
+        self.preprocessing = PreprocessingAgent(
+            self.board, preprocessor, source_key=input_key, period=rates.preprocessing,
+            name="preft" if input_key == keys.WRENCH else "pretb")
         for utility in (self.carttraj, self.preprocessing):
             self.scheduler.add(utility.name, utility.period, utility.tick,
                                phase=_phase(utility.name, utility.period))

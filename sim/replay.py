@@ -17,11 +17,14 @@ from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.network import Network
+from nudge.runtime.preprocessing import TrackballPreprocessor
+from nudge.runtime.utility_agents import TRACKBALL
 
 from .kinematic import KinematicBackend
 from .operator import ScriptedOperator
 from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, write_run
 from .script import Script
+from .trackball import GAIN, TrackballDevice
 
 DEFAULT_BACKEND = "kinematic"
 TRACE_PERIOD = 0.01  # [s] 100 Hz
@@ -63,12 +66,21 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
     traj = CartTraj(start.shape, width=start.width, height=start.height,
                     thickness=start.thickness, period=script.period)
     events = EventLog()
-    network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
-                      seed=seed, on_event=events)
     operator = ScriptedOperator(script.impulses)
-    plant = BACKENDS[backend_name](network, operator, script, seed)
+    trackball = script.input == "trackball"
+    network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
+                      seed=seed, on_event=events,
+                      preprocessor=TrackballPreprocessor(gain=GAIN) if trackball else None,
+                      input_key=TRACKBALL if trackball else keys.WRENCH)
+    # With a trackball the hand is on the device, not on the tool: the plant feels nothing.
+    plant = BACKENDS[backend_name](network, ScriptedOperator(()) if trackball else operator,
+                                   script, seed)
     for task in getattr(plant, "tasks", lambda: [plant])():
         network.add_task(task.name, task.period, task.tick)
+    if trackball:
+        device = TrackballDevice(network.board, operator, noise=script.noise / GAIN,
+                                 seed=seed)
+        network.add_task(device.name, device.period, device.tick)
     _schedule_directives(network, script, base)
     agents = sorted(network.agents)
     parameters = tuple(asdict(traj.params))

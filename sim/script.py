@@ -74,6 +74,8 @@ class Script(_Strict):
     backend: Literal["kinematic", "mujoco"] | None = None
     rules: str | None = Field(None, description="folder of rule files (default: shipped)")
     noise: float = Field(0.0, ge=0, description="[N] standard deviation of sensor noise")
+    input: Literal["force", "trackball"] = Field(
+        "force", description="nudge the tool (wrist sensor) or a trackball on the table")
     jitter: float = Field(0.0, ge=0, lt=0.5, description="fraction of each agent period")
     impulses: tuple[Impulse, ...] = ()
     directives: tuple[Directive, ...] = ()

@@ -122,3 +122,16 @@ def test_nudge_sim_writes_a_run_that_explain_reads(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "impulse 1:" in text and "stretch" in text and "velocity_angle" in text
     assert "width 0.240 -> 0.261 (width, reflex)" in text
+
+
+def test_a_trackball_gives_the_same_decisions_as_the_wrist_sensor():
+    result = replay("figure6", backend="kinematic")
+    script = load_script(EXAMPLES / "figure6.yaml").model_copy(update={"input": "trackball"})
+    by_ball = run_script(script, base=EXAMPLES, backend="kinematic")
+    assert shape_changes(by_ball) == shape_changes(result)
+    assert by_ball.events.of_kind("start")[0]["backend"] == "kinematic"
+    # the tool was not pushed: it stayed on its reference all along, and the sensor felt nothing
+    rows = by_ball.trace.rows
+    x, x_ref, fx = (by_ball.trace.columns.index(c) for c in ("x", "x_ref", "fx"))
+    assert max(abs(row[x] - row[x_ref]) for row in rows) < 1e-9
+    assert max(abs(row[fx]) for row in rows) < 2.5  # sensor noise only (0.3 N), no 10 N push
