@@ -56,11 +56,14 @@ def run(args: argparse.Namespace) -> int:
         result.write(args.out)
         print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
         if not args.no_plot:
+            from nudge.sim.plots import draw_run
+
             try:
-                from nudge.sim.plots import draw_run
-            except ModuleNotFoundError:
-                return 0
-            print(f"wrote {draw_run(args.out)}")
+                print(f"wrote {draw_run(args.out)}")
+            except (OSError, ValueError) as error:
+                print(f"nudge sim: the run is recorded, but its figure failed: {error}",
+                      file=sys.stderr)
+                return 1
     return 0
 
 

@@ -65,11 +65,16 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
                       f"({meaning})", decl.name.span)
     values = {key: _setting(ctx, decl, setting) for key, setting in given.items()}
     parameter = ctx.program.parameters.get(values.get("parameter") or "")
-    if "step" in given and parameter is not None:
-        values["step"] = ctx.si(given["step"].value, parameter.dimension,
-                                f"the step of '{parameter.name}'") if isinstance(
-            given["step"].value, ast.Quantity) else None
+    if "step" in given:
+        values["step"] = _step(ctx, decl, given["step"], parameter)
     rules = tuple(_rule(ctx, decl, rule, i) for i, rule in enumerate(decl.rules))
+    labels: set[str] = set()
+    for rule in decl.rules:
+        if rule.name is not None:
+            if rule.name.text in labels:
+                ctx.error("E102", f"rule '{rule.name.text}' is named twice in "
+                          f"'{decl.name.text}'", rule.name.span)
+            labels.add(rule.name.text)
     if len(ctx.diagnostics) > before or any(r is None for r in rules):
         return None
     return Agent(
@@ -85,6 +90,23 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
             decl.name.text if decl.kind == "sensor" else None),
         reflex_level=values.get("reflex_level") or 0.5,
     )
+
+
+def _step(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting, parameter) -> float | None:
+    """A quantity in the parameter's unit; positive for a signed agent, non-zero otherwise."""
+    if not isinstance(setting.value, ast.Quantity):
+        ctx.error("E113", f"'step' expects {SETTINGS['step'][2]}", setting.span)
+        return None
+    if parameter is None:
+        return None  # the undefined parameter is reported already
+    step = ctx.si(setting.value, parameter.dimension, f"the step of '{parameter.name}'")
+    if step is not None and (step <= 0 if decl.kind == "signed" else step == 0):
+        need = "positive (the sign comes from the confidence)" if decl.kind == "signed" \
+            else "non-zero"
+        ctx.error("E114", f"the step must be {need}, got {setting.value.value:g}",
+                  setting.value.span)
+        return None
+    return step
 
 
 def _setting(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting):
@@ -175,6 +197,9 @@ def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> Chec
                       rule.span)
         else:
             reflex = _reflex(ctx, rule.action, features)
+        if rule.weight is not None:
+            ctx.error("E115", "a reflex has no weight: it fires whole or not at all (see "
+                      "'reflex_level')", rule.weight.span)
     elif isinstance(rule.action, ast.Change):
         ctx.error("E115", "a rule that changes a parameter at once must be written "
                   "'reflex ...', not 'rule ...'", rule.span)

@@ -57,6 +57,8 @@ class Context:
 
 
 def _a(word: str) -> str:
+    if word == "dimensionless":
+        return "a plain number"
     return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
@@ -91,10 +93,32 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
                     ctx.error("E113", f"unknown logic '{item.name.text}'; valid: "
                               f"{', '.join(LOGICS)}", item.name.span)
     _rates(ctx)
+    _keywords(ctx)
     check_agents(ctx)
     ctx.diagnostics.sort(key=Diagnostic.sort_key)
     errors = [d for d in ctx.diagnostics if d.code.startswith("E")]
     return (None if errors else ctx.program), ctx.diagnostics
+
+
+# Words that the parser reads as keywords exactly where a name would be referred to: after
+# `is` (hedges and `not`) and where a condition starts (`not`). Other keywords are fine names.
+_UNREFERABLE = {"set": {"not", "very", "somewhat"}, "value": {"not", "very", "somewhat"},
+                "feature": {"not"}}
+
+
+def _keywords(ctx: Context) -> None:
+    """A name that parses where it is declared but can never be referred to is an error."""
+    for rule_file in ctx.loaded.files:
+        for item in rule_file.items:
+            if not isinstance(item, ast.FeatureDecl):
+                continue
+            names = [("feature", item.name)] + [("set", d.name) for d in item.sets] + [
+                ("value", v) for v in item.values]
+            for what, name in names:
+                if name.text in _UNREFERABLE[what]:
+                    ctx.error("E116", f"'{name.text}' is a keyword where a {what} is named in a "
+                              f"condition, so this {what} could never be tested; rename it",
+                              name.span)
 
 
 def _claim(ctx: Context, seen: dict, kind: str, name: ast.Name, rule_file: ast.RuleFile,
@@ -102,7 +126,7 @@ def _claim(ctx: Context, seen: dict, kind: str, name: ast.Name, rule_file: ast.R
     """Features and parameters share one namespace (the blackboard's); agents have their own."""
     if name.text in seen:
         other_kind, other = seen[name.text]
-        ctx.error("E102", f"{kind} '{name.text}' is already defined as a {other_kind} at "
+        ctx.error("E102", f"{kind} '{name.text}' is already defined as {_a(other_kind)} at "
                   f"{other.path}:{other.line}:{other.column}", name.span)
         return False
     seen[name.text] = (kind, name.span)

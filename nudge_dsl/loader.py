@@ -67,6 +67,7 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None
     try:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as error:
+        loaded.sources[path] = path.read_bytes().decode("utf-8", errors="replace")
         loaded.diagnostics.append(
             Diagnostic("E002", f"not UTF-8 text ({error.reason} at byte {error.start})",
                        point_span(path, 1, 1))

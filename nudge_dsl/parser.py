@@ -47,12 +47,12 @@ _WORDS: dict[str, str] = {
     "$END": "the end of the file",
 }
 
-_KEYWORDS = {
+KEYWORDS = frozenset({
     "use", "logic", "feature", "rate", "of", "in", "one", "parameter", "shape", "signed",
     "sensor", "agent", "rule", "reflex", "when", "then", "excite", "inhibit", "dampen",
     "level", "change", "by", "per", "at", "most", "is", "not", "very", "somewhat", "and",
     "or", "weight", "circular",
-}
+})
 
 
 @cache
@@ -109,7 +109,7 @@ def _unknown_unit(text: str, path: Path, line: int, column: int, word: str) -> D
     """A name right after a number on one line was meant as a unit that we do not know."""
     before = _previous_tokens(text, line, column)
     if before and re.fullmatch(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", before[-1][0]):
-        if word not in _KEYWORDS and re.fullmatch(r"[A-Za-z_]\w*", word):
+        if word not in KEYWORDS and re.fullmatch(r"[A-Za-z_]\w*", word):
             known = ", ".join(UNIT_SYMBOLS)
             return Diagnostic(
                 "E106", f"unknown unit '{word}'; known units: {known}",

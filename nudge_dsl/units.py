@@ -102,12 +102,22 @@ def describe(dimension: Dimension) -> str:
     return " ".join(parts)
 
 
+_COMPOUND_EXAMPLES: dict[Dimension, str] = {
+    (1, 0, -1, 0): "m/s",
+    (0, 0, -1, 1): "deg/s",
+    (1, 1, -3, 0): "N/s",
+    (0, 1, -2, 0): "N/m",
+}
+
+
 def example_unit(dimension: Dimension) -> str:
     """A unit a person could write for this dimension, for error messages."""
+    if dimension in _COMPOUND_EXAMPLES:
+        return _COMPOUND_EXAMPLES[dimension]
     for symbol, (scale, dim) in _BASE.items():
         if dim == dimension and scale == 1.0:
             return symbol
     for symbol, (_, dim) in _BASE.items():
         if dim == dimension:
             return symbol
-    return "no unit" if dimension == DIMENSIONLESS else describe(dimension)
+    return "no unit" if dimension == DIMENSIONLESS else f"units of {describe(dimension)}"
