@@ -53,7 +53,9 @@ class Network:
         compiled = compile_program(program)
         for name in sorted(compiled.agents):
             self.add_agent(compiled.agents[name])
-        self.carttraj = CartTrajAgent(traj, self.board, period=rates.carttraj)
+        self.carttraj = CartTrajAgent(
+            traj, self.board, period=rates.carttraj,
+            bounds={name: p.bounds for name, p in program.parameters.items()})
         self.preprocessing = PreprocessingAgent(
             self.board, preprocessor, source_key=input_key, period=rates.preprocessing,
             name="preft" if input_key == keys.WRENCH else "pretb")

@@ -28,8 +28,10 @@ class CartTrajAgent:
     name = "carttraj"
 
     def __init__(self, traj: CartTraj, board: Blackboard, *, period: float = 1e-3,
-                 phase: float = 0.0):
+                 phase: float = 0.0, bounds: dict[str, tuple[float, float]] | None = None):
+        """bounds: per parameter, the range the rule files declare (carttraj has its own too)."""
         self.traj = traj
+        self.bounds = bounds or {}
         self.period = period
         self.phase = phase
         self.client = board.client(
@@ -70,7 +72,11 @@ class CartTrajAgent:
                                     f"{', '.join(params)}")
             return False
         before = params[change.parameter]
-        result = self.traj.set_path(t, **{change.parameter: before + change.delta})
+        wanted = before + change.delta
+        if change.parameter in self.bounds:
+            low, high = self.bounds[change.parameter]
+            wanted = min(max(wanted, min(low, before)), max(high, before))
+        result = self.traj.set_path(t, **{change.parameter: wanted})
         after = asdict(result.params)[change.parameter]
         if after == before:
             self.client.emit("request_ignored", agent=agent, parameter=change.parameter,

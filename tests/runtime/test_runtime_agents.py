@@ -128,3 +128,15 @@ def test_agents_can_be_removed_added_and_replaced_while_running(tmp_path):
     assert box.name == "box" and rig.net.value(keys.confidence("box")) is not None
     rig.net.replace_agent(rig.net.agents["rectangle"].compiled)
     assert rig.net.value(keys.TOKEN) == "rectangle"
+
+
+def test_requests_are_clamped_to_the_rule_files_parameter_range():
+    rig = Rig("rectangle", width=0.38, height=0.18)
+    high = PROGRAM.parameters["width"].bounds[1]
+    rig.run(1.0)
+    for _ in range(3):
+        rig.push((0.0, 0.09), (-20.0, 0.0))  # stretch reflexes, 4 cm each
+        rig.run(0.2)
+    assert rig.traj.params.width == pytest.approx(high)
+    ignored = rig.events.of_kind("request_ignored")
+    assert ignored and ignored[-1]["reason"] == "already at its bound"
