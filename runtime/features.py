@@ -127,7 +127,10 @@ def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray
         "vertical_angle": signed_angle_deg(_UP, force),
         "magnitude": float(np.hypot(*force)),
         "duration": float(duration),
-        "corner_distance": path.corner_distance(point) / scale,
+        # over the shorter of min(w, h) and the segment's own length: the cross's short arm
+        # edges have a middle too, not only corners
+        "corner_distance": path.corner_distance(point) / min(
+            scale, path.nearest_segment(point).length),
         "box_corner_distance": float(np.min(np.linalg.norm(corners - point, axis=1))) / scale,
         "hypotenuse_distance": hyp.distance(point) / scale,
         "hypotenuse_angle": line_angle_deg(hyp.direction, force),
