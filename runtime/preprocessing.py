@@ -21,7 +21,7 @@ Features (`Impulse.features`; angles in degrees, counter-clockwise positive):
 | vertical_angle | deg [-180, 180) | up (+z) to force: 0 up, +-180 down, +-90 horizontal |
 | magnitude | N | norm of the mean force vector |
 | duration | s | length of the impulse window |
-| corner_distance | 1 | to the current path's nearest corner, / min(w, h, nearest segment's length) |
+| corner_distance | 1 | to the current path's nearest corner, / min(w, h, its segment's length) |
 | box_corner_distance | 1 | to the nearest corner (+-w/2, +-h/2), / min(w, h) |
 | hypotenuse_distance | 1 | to the segment (-w/2, h/2)-(w/2, -h/2), / min(w, h) |
 | hypotenuse_angle | deg [0, 90] | between the force's line and the hypotenuse's line |
