@@ -26,7 +26,7 @@ from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, write_run
 from .script import Script
 from .trackball import GAIN, TrackballDevice
 
-DEFAULT_BACKEND = "kinematic"
+DEFAULT_BACKEND = "mujoco"
 TRACE_PERIOD = 0.01  # [s] 100 Hz
 DIRECTIVE_PERIOD = 0.01  # [s] how often due directives are looked for
 

@@ -1,0 +1,223 @@
+"""Measure the MuJoCo backend the way users run it (`nudge sim --backend mujoco`).
+
+    /work/venv/bin/python benches/bench_mujoco.py [--laps N] [--speed-seconds S]
+
+Every run goes through `sim.script.parse_script` + `sim.replay.run_script`, so the whole
+network is in the loop: physics at 1 kHz, velos, osslow, osppos, carttraj, preprocessing,
+every perception agent of the shipped rules, and the trace recorder.
+
+1. tracking: RMS distance of the tool tip to the reference (trace columns x, z against
+   x_ref, z_ref: the reference at the physics' own time) after the first second, every
+   family at the default 8 s period, no nudges, `--laps` laps. Target <= 2 mm.
+2. sensing: a 15 N, 0.3 s half-sine push straight up on the rectangle's top side. Target:
+   detected once, mean within 10 % of the applied force's mean over the detected window,
+   direction within 5 deg. Also reported against the whole pulse's mean, 2/pi * 15 N.
+3. compliance: peak deflection from the reference during that push, and the time from the
+   push's end until the tip is back within 1 mm (target < 1 s). Trace at 100 Hz: +-10 ms.
+4. speed: simulated seconds per wall second of the whole loop, against real time (target
+   >= 20x) and against bare `mj_step` timed in the same process; then the cost of each task
+   from a second, instrumented run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections import defaultdict
+
+import mujoco
+import numpy as np
+
+from nudge.runtime.carttraj import CartTraj
+from nudge.runtime.paths import family_names
+from nudge.sim import replay
+from nudge.sim.model import HOME_Q, load_model, reset_to
+from nudge.sim.script import parse_script
+
+PUSH = 15.0  # [N] peak of the half-sine
+PUSH_TIME = 0.3  # [s]
+PUSH_AT = (0.0, 0.10)  # [m] the middle of the rectangle's top side
+WITHIN = 1e-3  # [m] "back on the path"
+
+
+def trace_array(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t [s], tip (n, 2) [m] and reference (n, 2) [m] from a run's trace."""
+    rows = np.array([row[:5] for row in result.trace.rows], dtype=float)
+    return rows[:, 0], rows[:, 1:3], rows[:, 3:5]
+
+
+def run(text: str):
+    script = parse_script(text)
+    t0 = time.perf_counter()
+    result = replay.run_script(script, backend="mujoco")
+    return result, time.perf_counter() - t0
+
+
+def tracking(laps: int) -> list[dict]:
+    rows = []
+    for family in family_names():
+        period = CartTraj(family, width=0.30, height=0.20, thickness=0.06, period=8.0).period
+        duration = 1.0 + laps * period
+        result, wall = run(f"start: {{shape: {family}}}\nduration: {duration:.3f}\n")
+        t, tip, ref = trace_array(result)
+        err = np.linalg.norm(tip - ref, axis=1)
+        late = t >= 1.0
+        rows.append({"family": family, "lap": period, "duration": duration,
+                     "rms": math.sqrt(float(np.mean(err[late] ** 2))),
+                     "max": float(err[late].max()), "start": float(err[0]),
+                     "first_second": float(err[~late].max()), "rtf": duration / wall})
+    return rows
+
+
+def sensing(noise: float) -> dict:
+    result, _ = run(f"""start: {{shape: rectangle}}
+duration: 7
+noise: {noise}
+impulses:
+  - {{near: [{PUSH_AT[0]}, {PUSH_AT[1]}], force: [0, {PUSH}], duration: {PUSH_TIME}}}
+""")
+    impulses = result.events.of_kind("impulse")
+    operator = result.backend.physics.operator
+    start = operator.fired[0][1]
+    out = {"noise": noise, "count": len(impulses), "start": start}
+    if impulses:
+        e = impulses[0]
+        ts = np.linspace(e["t_start"], e["t"], 4001)
+        zero = np.zeros(2)
+        applied = np.mean([operator.force(s, zero, zero) for s in ts], axis=0)
+        detected = np.array(e["force"])
+        whole = 2.0 / math.pi * PUSH
+        angle = math.degrees(math.atan2(detected[0], detected[1]))  # 0 = straight up
+        out.update(window=(e["t_start"], e["t"]), detected=detected, applied=applied,
+                   err_window=float(np.linalg.norm(detected) / np.linalg.norm(applied) - 1),
+                   err_whole=float(np.linalg.norm(detected) / whole - 1), angle=angle)
+    t, tip, ref = trace_array(result)
+    dev = np.linalg.norm(tip - ref, axis=1)
+    during = (t >= start) & (t <= start + PUSH_TIME + 0.5)
+    k = int(np.argmax(np.where(during, dev, -1.0)))
+    end = start + PUSH_TIME
+    after = t >= end
+    out_of = np.nonzero(after & (dev > WITHIN))[0]
+    back = 0.0 if len(out_of) == 0 else float(t[out_of[-1]] + 0.01 - end)
+    over = np.nonzero((t >= start) & (dev > WITHIN))[0]
+    under = float(t[over[-1]] + 0.01 - start) if len(over) else 0.0
+    out.update(peak=float(dev[k]), peak_at=float(t[k] - start), back=back, under=under,
+               baseline=float(np.sqrt(np.mean(dev[(t > start - 1.0) & (t < start)] ** 2))))
+    return out
+
+
+def bare_step_rtf(steps: int = 20000) -> tuple[float, float]:
+    m = load_model()
+    d = mujoco.MjData(m)
+    reset_to(m, d, HOME_Q)
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+        best = min(best, time.perf_counter() - t0)
+    per = best / steps
+    return per * 1e6, m.opt.timestep / per
+
+
+def speed(seconds: float) -> dict:
+    _, setup = run("start: {shape: rectangle}\nduration: 0.001\n")
+    out = {}
+    for family in ("rectangle", "pick"):
+        _, wall = run(f"start: {{shape: {family}}}\nduration: {seconds}\n")
+        out[family] = seconds / (wall - setup)
+    out["setup"] = setup
+    return out
+
+
+def task_costs(seconds: float) -> tuple[dict[str, float], float]:
+    """[us per simulated ms] of each task, from a run whose tasks are timed one by one."""
+    cost: dict[str, float] = defaultdict(float)
+
+    def timed(name, fn):
+        def tick(t):
+            t0 = time.perf_counter()
+            fn(t)
+            cost[name] += time.perf_counter() - t0
+        return tick
+
+    def factory(network, operator, script, seed):
+        for task in network.scheduler.tasks.values():  # rule agents, carttraj, preft
+            task.fn = timed(task.name, task.fn)
+        plant = replay.BACKENDS["mujoco"](network, operator, script, seed)
+        for agent in plant.tasks():
+            agent.tick = timed(agent.name, agent.tick)
+        return plant
+
+    replay.BACKENDS["mujoco-timed"] = factory
+    try:
+        t0 = time.perf_counter()
+        replay.run_script(parse_script(f"start: {{shape: rectangle}}\nduration: {seconds}\n"),
+                          backend="mujoco-timed")
+        wall = time.perf_counter() - t0
+    finally:
+        del replay.BACKENDS["mujoco-timed"]
+    per_ms = 1e6 / (seconds * 1e3)
+    return {name: c * per_ms for name, c in cost.items()}, wall * per_ms
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--laps", type=int, default=1, help="laps per family for tracking")
+    parser.add_argument("--speed-seconds", type=float, default=20.0,
+                        help="[s] simulated per speed run")
+    args = parser.parse_args()
+
+    print(f"MuJoCo {mujoco.__version__}; every run via parse_script + run_script(mujoco)\n")
+    print("1. tracking, no nudges, 8 s lap, after the first second")
+    print(f"   {'family':10s} {'lap s':>6s} {'RMS mm':>7s} {'max mm':>7s} {'t0 mm':>6s} "
+          f"{'<1 s max':>8s} {'x real':>7s}")
+    rows = tracking(args.laps)
+    for r in rows:
+        print(f"   {r['family']:10s} {r['lap']:6.2f} {r['rms'] * 1e3:7.3f} {r['max'] * 1e3:7.3f}"
+              f" {r['start'] * 1e3:6.3f} {r['first_second'] * 1e3:8.3f} {r['rtf']:7.1f}")
+    worst = max(r["rms"] for r in rows)
+    print(f"   worst RMS {worst * 1e3:.3f} mm (target <= 2 mm): "
+          f"{'PASS' if worst <= 2e-3 else 'FAIL'}\n")
+
+    print(f"2./3. sensing and compliance: {PUSH:g} N {PUSH_TIME:g} s half-sine up at "
+          f"{PUSH_AT} m (rectangle top side)")
+    for noise in (0.0, 0.3):
+        s = sensing(noise)
+        if s["count"] == 0:
+            print(f"   noise {noise} N: NOT DETECTED (FAIL)")
+            continue
+        ok = (s["count"] == 1 and abs(s["err_window"]) <= 0.10 and abs(s["angle"]) <= 5.0)
+        print(f"   noise {noise:.1f} N: {s['count']} impulse(s), window {s['window'][0]:.3f}-"
+              f"{s['window'][1]:.3f} s; detected ({s['detected'][0]:+.3f}, "
+              f"{s['detected'][1]:+.3f}) N, applied over window ({s['applied'][0]:+.3f}, "
+              f"{s['applied'][1]:+.3f}) N")
+        print(f"      mean error {s['err_window'] * 100:+.2f} % vs the window, "
+              f"{s['err_whole'] * 100:+.2f} % vs the whole pulse ({2 / math.pi * PUSH:.2f} N); "
+              f"direction {s['angle']:+.2f} deg: {'PASS' if ok else 'FAIL'}")
+        print(f"      deflection: peak {s['peak'] * 1e3:.3f} mm at {s['peak_at']:.2f} s after "
+              f"onset (tracking baseline {s['baseline'] * 1e3:.3f} mm); within 1 mm again "
+              f"{s['under']:.2f} s after onset, {s['back']:.2f} s after the push ends: "
+              f"{'PASS' if s['back'] < 1.0 else 'FAIL'}")
+
+    print(f"\n4. speed, whole loop, {args.speed_seconds:g} s simulated, no nudges")
+    bare_us, bare = bare_step_rtf()
+    sp = speed(args.speed_seconds)
+    print(f"   bare mj_step          {bare_us:6.2f} us/step   {bare:7.1f}x real time")
+    for family in ("rectangle", "pick"):
+        rtf = sp[family]
+        print(f"   whole loop, {family:9s} {1e3 / rtf:6.1f} us/ms     {rtf:7.1f}x real time, "
+              f"bare/loop {bare / rtf:5.1f}: {'PASS' if rtf >= 20 else 'FAIL'} (>= 20x)")
+    print(f"   (setup: {sp['setup'] * 1e3:.0f} ms per run, excluded)")
+    costs, total = task_costs(min(args.speed_seconds, 10.0))
+    print(f"   per task, us per simulated ms (instrumented run, {total:.1f} us/ms in all):")
+    top = sorted(costs.items(), key=lambda kv: -kv[1])
+    main_tasks = [(k, v) for k, v in top if v >= 0.5]
+    rest = sum(v for _, v in top if v < 0.5)
+    line = "  ".join(f"{k} {v:.1f}" for k, v in main_tasks)
+    print(f"     {line}  others {rest:.1f}  scheduler+recorder {total - sum(costs.values()):.1f}")
+
+
+if __name__ == "__main__":
+    main()

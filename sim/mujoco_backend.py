@@ -1,0 +1,360 @@
+"""The MuJoCo backend: the PUMA 560 and its operational-space controller as blackboard agents.
+
+As in the paper (Voyles & Khosla 1994, section 4.2) the robot is a small network of its own:
+four agents, each with its own blackboard client, each a periodic task of the scheduler, not
+synchronised with one another. They exchange only blackboard values (frozen records or
+fresh arrays that the writer never touches again):
+
+| agent | period | reads | writes |
+|---|---|---|---|
+| `physics` | 1 ms | arm.torque, reference* | arm.q, arm.qdot, arm.tool_pose, ee.position, wrench |
+| `velos` | 1 ms | arm.qdot, os.slow | os.velocity, ee.velocity |
+| `osslow` | 10 ms | arm.q | os.slow |
+| `osppos` | 1 ms | reference, arm.tool_pose, os.velocity, os.slow | arm.torque |
+
+(* physics reads the reference only for the trace's `.reference`; its period is the timestep.)
+
+`physics` is the robot and its sensors: it applies the latest torque and the operator's
+force (at the tool, so the wrist sensor feels it), steps MuJoCo, and publishes the joint
+state, the tool-tip pose (the forward kinematics the arm's encoders give) and the wrist
+sensor's estimate of the external force (tool gravity and inertia removed) plus seeded
+Gaussian noise. Its tick at time t advances the world to t (one 1 ms step normally; with
+scheduler jitter as many steps as it takes), so what it writes at t is the state at t.
+
+Ties: `tasks()` lists physics, velos, osslow, osppos. All four have phase 0, so they are due
+at the same instants and run in that order: the controller always sees the state the
+physics has just produced, and the torque osppos writes at t is the one applied over
+[t, t + 1 ms]. Velos filters with the latest J osslow wrote, up to 10 ms old (quasi-static,
+as the paper says); carttraj runs at its own phase, so osppos extrapolates the reference from
+the time it was written to its own time with the reference's velocity and acceleration.
+
+The arm starts on the path: the reference at t = 0 is solved by IK (orientation held), the
+joints start at the reference velocity (J^-1 of the reference twist), and every agent primes
+its output at construction, so the first physics step already has a proper torque.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from nudge.runtime import keys
+from nudge.runtime.blackboard import Blackboard, Client
+from nudge.runtime.network import Network
+
+from .dynamics import MujocoDynamics
+from .model import (
+    HOME_Q,
+    PATH_ORIGIN,
+    PATH_X_AXIS,
+    PATH_Z_AXIS,
+    TOOL_ROTATION,
+    TOOL_TIP_SITE,
+    load_model,
+    path_to_world,
+    reset_to,
+    site_id,
+    solve_ik,
+    torque_limits,
+)
+from .operator import ScriptedOperator
+from .opspace import OscTarget, OsPPos, OsSlow, Velos
+from .wrist import WristSensor, apply_tool_force
+
+ARM_Q = "arm.q"  # joint angles [rad], (6,)
+ARM_QDOT = "arm.qdot"  # joint velocities [rad/s], (6,)
+ARM_TOOL_POSE = "arm.tool_pose"  # ToolPose: tool-tip position and orientation, world
+ARM_TORQUE = "arm.torque"  # commanded joint torques [N m], (6,), already clamped
+OS_SLOW = "os.slow"  # SlowTerms: J, Lambda, J^T Lambda, g at some recent q
+OS_VELOCITY = "os.velocity"  # filtered tool twist (v [m/s], w [rad/s]), world, (6,)
+
+SLOW_PERIOD = 0.01  # [s] osslow, 100 Hz
+SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
+VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
+
+# Path plane axes as columns: world = PATH_ORIGIN + AXES @ p_xz; p_xz = AXES_T @ (world - O).
+AXES = np.stack([PATH_X_AXIS, PATH_Z_AXIS], axis=1)
+AXES_T = np.ascontiguousarray(AXES.T)
+
+
+@dataclass(frozen=True, slots=True)
+class ToolPose:
+    pos: np.ndarray  # (3,) [m] tool tip, world
+    rot: np.ndarray  # (3, 3) tool axes as columns, world
+
+
+@dataclass(frozen=True, slots=True)
+class SlowTerms:
+    """What osslow publishes; `jt_lam` and `grav` are what OsPPos.update reads."""
+
+    q: np.ndarray  # (6,) [rad] where they were computed
+    jac: np.ndarray  # (6, 6) tool-tip Jacobian, rows (v, w) in world
+    lam: np.ndarray  # (6, 6) Lambda [kg], [kg m^2]
+    jt_lam: np.ndarray  # (6, 6) J^T Lambda
+    grav: np.ndarray  # (6,) [N m] gravity torques
+
+
+class ReferenceReader:
+    """keys.REFERENCE, extrapolated from its write time to the reader's time.
+
+    Before carttraj has written anything, the start reference (at t = 0) stands in."""
+
+    def __init__(self, client: Client, start: tuple[np.ndarray, np.ndarray, np.ndarray]):
+        self.client = client
+        self.start = start
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position [m], velocity [m/s], acceleration [m/s^2]) in path coordinates at t."""
+        entry = self.client.entry(keys.REFERENCE)
+        (p, v, a), t_written = (self.start, 0.0) if entry is None else (entry.value, entry.t)
+        age = t - t_written
+        if age == 0.0:
+            return p, v, a
+        dv = a * age
+        return p + (v + 0.5 * dv) * age, v + dv, a
+
+
+class ForceWrist(WristSensor):
+    """The wrist sensor's external-force estimate alone, bound to one MjData, for 1 kHz.
+
+    The same equation as `WristSensor.update`, F_ext = m (a_c - g) - f, without the torque
+    half, which nothing downstream reads, in MuJoCo's 3-vector functions: about 2 us a call
+    against 9 us (tests/sim/test_sim_backend.py checks that the two agree)."""
+
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        super().__init__(m)
+        self.d = d
+        self._raw = d.sensordata[self._fadr : self._fadr + 3]  # views into d: bound once
+        self._rot = d.site_xmat[self.site]
+        self._lin_acc = self._acc[3:]
+
+    def update_force(self) -> np.ndarray:
+        """External force [N] on the tool, world frame (also `self.force`)."""
+        mujoco.mju_mulMatVec3(self._f, self._rot, self._raw)
+        mujoco.mj_objectAcceleration(self.m, self.d, mujoco.mjtObj.mjOBJ_BODY, self.body,
+                                     self._acc, 0)
+        mujoco.mju_scl3(self.force, self._lin_acc, self.mass)
+        mujoco.mju_subFrom3(self.force, self._f)
+        return self.force
+
+
+class PhysicsAgent:
+    """The arm and its sensors: torque and operator force in, joint state and wrench out."""
+
+    name = "physics"
+
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, board: Blackboard,
+                 operator: ScriptedOperator,
+                 start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
+                 seed: int = 0, noise: float = 0.0):
+        """start: the reference at t = 0 (path coordinates), until carttraj writes one;
+        noise [N]: standard deviation of the Gaussian noise on each wrench axis."""
+        self.m, self.d = m, d
+        self.period = m.opt.timestep  # [s]
+        self.operator = operator
+        self.noise = noise
+        self.rng = np.random.default_rng(seed)
+        self.client = board.client(self.name, reads=[ARM_TORQUE, keys.REFERENCE], writes=[
+            ARM_Q, ARM_QDOT, ARM_TOOL_POSE, keys.EE_POSITION, keys.WRENCH])
+        self.reference_reader = None if start is None else ReferenceReader(self.client, start)
+        self.sensor = ForceWrist(m, d)
+        self.site = site_id(m, TOOL_TIP_SITE)
+        self.steps = 0  # physics steps taken; the state is at time steps * period
+        self.position = np.zeros(2)  # [m] tool tip, path coordinates, at `time`
+        self.velocity = np.zeros(2)  # [m/s] its true (unfiltered) in-plane velocity
+        self.applied = np.zeros(2)  # [N] operator force over the last step, path coordinates
+        self.wrench = np.zeros(2)  # [N] last published wrench (estimate + noise)
+        self.external = np.zeros(6)  # [N, N m] extra force/torque on the tool (the viewer's)
+        self._twist = np.zeros(6)
+        self._force = np.zeros(3)
+        self._pushed = True  # clear xfrc_applied on the first step
+        mujoco.mj_forward(m, d)
+        self._read_tip()
+
+    @property
+    def time(self) -> float:
+        """[s] the simulated time of the state in `d`."""
+        return self.steps * self.period
+
+    @property
+    def reference(self) -> np.ndarray:
+        """[m] the reference position at `time` (path coordinates), for the trace."""
+        if self.reference_reader is None:
+            return np.full(2, np.nan)
+        return self.reference_reader.at(self.time)[0]
+
+    def _read_tip(self) -> None:
+        """Tip position and true velocity from the present kinematics (after mj_step1)."""
+        self.position = AXES_T @ (self.d.site_xpos[self.site] - PATH_ORIGIN)
+        mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self.site,
+                                 self._twist, 0)
+        self.velocity = AXES_T @ self._twist[3:]
+
+    def publish(self) -> None:
+        d = self.d
+        self.client.set(ARM_Q, d.qpos.copy())
+        self.client.set(ARM_QDOT, d.qvel.copy())
+        self.client.set(ARM_TOOL_POSE, ToolPose(d.site_xpos[self.site].copy(),
+                                                d.site_xmat[self.site].reshape(3, 3).copy()))
+        self.client.set(keys.EE_POSITION, self.position)
+        self.client.set(keys.WRENCH, self.wrench)
+
+    def step(self) -> None:
+        """One timestep from `time`: mj_step2 on the present state, then mj_step1 of the next.
+
+        The wrench estimate describes the state at the start of the step, with the force the
+        operator applied over it."""
+        m, d = self.m, self.d
+        torque = self.client.get(ARM_TORQUE)
+        d.ctrl[:] = 0.0 if torque is None else torque
+        applied = self.operator.force(self.time, self.position, self.velocity)
+        self.applied = applied
+        pushed = bool(applied[0] or applied[1] or self.external.any())
+        if pushed or self._pushed:  # skipped while nobody pushes: xfrc_applied stays 0
+            np.matmul(AXES, applied, out=self._force)
+            self._force += self.external[:3]
+            apply_tool_force(m, d, self._force, self.external[3:])
+            self._pushed = pushed
+        mujoco.mj_step2(m, d)
+        wrench = AXES_T @ self.sensor.update_force()
+        if self.noise:
+            wrench += self.rng.normal(0.0, self.noise, 2)
+        self.wrench = wrench
+        self.steps += 1
+        mujoco.mj_step1(m, d)  # positions and velocities of the new state
+        self._read_tip()
+
+    def tick(self, t: float) -> None:
+        if self.time >= t - 0.5 * self.period:
+            return  # already there (t = 0, or a jittered tick that came early)
+        self.step()
+        while self.time < t - 0.5 * self.period:
+            self.step()
+        self.publish()
+
+
+class OsSlowAgent:
+    """osslow: J, Lambda, J^T Lambda and g at the latest q, on its own MjData."""
+
+    name = "osslow"
+
+    def __init__(self, m: mujoco.MjModel, board: Blackboard, *, period: float = SLOW_PERIOD):
+        self.period = period
+        self.client = board.client(self.name, reads=[ARM_Q], writes=[OS_SLOW])
+        self.slow = OsSlow(MujocoDynamics(m))
+
+    def tick(self, t: float) -> None:
+        q = self.client.get(ARM_Q)
+        if q is None:
+            return
+        s = self.slow
+        s.update(q)
+        self.client.set(OS_SLOW, SlowTerms(q, s.jac.copy(), s.lam.copy(), s.jt_lam.copy(),
+                                           s.grav.copy()))
+
+
+class VelosAgent:
+    """velos: filtered tool twist from the joint velocities and the latest J."""
+
+    name = "velos"
+
+    def __init__(self, board: Blackboard, *, period: float = SERVO_PERIOD,
+                 cutoff_hz: float = VELOCITY_CUTOFF):
+        """cutoff_hz [Hz]: corner of the first-order filter, for calls every `period` [s]."""
+        self.period = period
+        self.client = board.client(self.name, reads=[ARM_QDOT, OS_SLOW],
+                                   writes=[OS_VELOCITY, keys.EE_VELOCITY])
+        self.velos = Velos(cutoff_hz=cutoff_hz, dt=period)
+
+    def tick(self, t: float) -> None:
+        qdot, slow = self.client.get(ARM_QDOT), self.client.get(OS_SLOW)
+        if qdot is None or slow is None:
+            return
+        twist = self.velos.update(qdot, slow.jac)
+        self.client.set(OS_VELOCITY, twist.copy())
+        self.client.set(keys.EE_VELOCITY, AXES_T @ twist[:3])
+
+
+class OsPPosAgent:
+    """osppos: the servo, tau = J^T (Lambda F' + p), tool orientation held at TOOL_ROTATION."""
+
+    name = "osppos"
+
+    def __init__(self, m: mujoco.MjModel, board: Blackboard,
+                 start: tuple[np.ndarray, np.ndarray, np.ndarray], *,
+                 period: float = SERVO_PERIOD, **gains: float):
+        """gains: kp, kv [1/s^2, 1/s], kp_rot, kv_rot as in `OsPPos` (per unit of Lambda)."""
+        self.period = period
+        self.client = board.client(
+            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW],
+            writes=[ARM_TORQUE])
+        self.reference = ReferenceReader(self.client, start)
+        self.servo = OsPPos(torque_limits(m), **gains)
+        self.target = OscTarget(rot=TOOL_ROTATION.copy())
+
+    def tick(self, t: float) -> None:
+        pose = self.client.get(ARM_TOOL_POSE)
+        twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
+        if pose is None or twist is None or slow is None:
+            return
+        p, v, a = self.reference.at(t)
+        target = self.target
+        np.matmul(AXES, p, out=target.pos)
+        target.pos += PATH_ORIGIN
+        np.matmul(AXES, v, out=target.vel[:3])
+        np.matmul(AXES, a, out=target.acc[:3])
+        tau = self.servo.update(pose.pos, pose.rot, twist, target, slow)
+        self.client.set(ARM_TORQUE, tau.copy())
+
+
+class MujocoBackend:
+    """The plant of `nudge sim --backend mujoco`: the four agents on the network's board."""
+
+    name = "mujoco"
+
+    def __init__(self, network: Network, operator: ScriptedOperator, *, seed: int = 0,
+                 noise: float = 0.0, **gains: float):
+        """noise [N] wrench noise std per axis; gains go to OsPPos (kp, kv, kp_rot, kv_rot)."""
+        board = network.board
+        self.m = load_model()
+        self.d = mujoco.MjData(self.m)
+        start = network.carttraj.traj.reference(0.0)
+        self.start_q = solve_ik(self.m, path_to_world(start[0]), rot=TOOL_ROTATION, q0=HOME_Q)
+        reset_to(self.m, self.d, self.start_q)
+        self.d.qvel[:] = self._joint_velocity(start[1])
+        self.osppos = OsPPosAgent(self.m, board, start, **gains)
+        self.physics = PhysicsAgent(self.m, self.d, board, operator, start, seed=seed,
+                                    noise=noise)
+        self.velos = VelosAgent(board)
+        self.osslow = OsSlowAgent(self.m, board)
+        # Prime, in data-flow order: state, slow terms, filter (at the raw twist), torque.
+        self.physics.publish()
+        self.osslow.tick(0.0)
+        self.velos.tick(0.0)
+        self.osppos.tick(0.0)
+
+    def _joint_velocity(self, v_xz: np.ndarray) -> np.ndarray:
+        """Joint velocities [rad/s] giving the tip the in-plane velocity v_xz [m/s]."""
+        dyn = MujocoDynamics(self.m)
+        jac = dyn.tool_jacobian(self.start_q)
+        twist = np.zeros(6)
+        twist[:3] = AXES @ v_xz
+        return np.linalg.solve(jac, twist)
+
+    def tasks(self) -> list:
+        """Scheduling order, which decides same-instant ties: physics, velos, osslow, osppos."""
+        return [self.physics, self.velos, self.osslow, self.osppos]
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.physics.position
+
+    @property
+    def reference(self) -> np.ndarray:
+        return self.physics.reference
+
+    @property
+    def applied(self) -> np.ndarray:
+        return self.physics.applied
