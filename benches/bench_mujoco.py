@@ -121,13 +121,18 @@ def bare_step_rtf(steps: int = 20000) -> tuple[float, float]:
     return per * 1e6, m.opt.timestep / per
 
 
-def speed(seconds: float) -> dict:
-    _, setup = run("start: {shape: rectangle}\nduration: 0.001\n")
+def speed(seconds: float, repeat: int = 3) -> dict:
+    """Simulated seconds per wall second of the loop alone: the difference between a run of
+    `seconds` and a run of 1 s (same setup), best of `repeat`, so that neither setup nor a
+    moment of load on this shared machine counts."""
     out = {}
     for family in ("rectangle", "pick"):
-        _, wall = run(f"start: {{shape: {family}}}\nduration: {seconds}\n")
-        out[family] = seconds / (wall - setup)
-    out["setup"] = setup
+        walls = {}
+        for duration in (1.0, seconds):
+            walls[duration] = min(run(f"start: {{shape: {family}}}\nduration: {duration}\n")[1]
+                                  for _ in range(repeat))
+        out[family] = (seconds - 1.0) / (walls[seconds] - walls[1.0])
+    _, out["setup"] = run("start: {shape: rectangle}\nduration: 0.001\n")
     return out
 
 

@@ -45,18 +45,21 @@ class CheckResult:
         return [d for d in self.diagnostics if d.severity is Severity.WARNING]
 
 
-def check_paths(paths: Iterable[str | Path]) -> CheckResult:
-    """Load, check and lint; never raises for what a file contains (only for missing paths)."""
+def check_paths(paths: Iterable[str | Path], *, warnings: bool = True) -> CheckResult:
+    """Load, check and lint; never raises for what a file contains (only for missing paths).
+
+    `warnings=False` skips the linter's numeric checks, which loading for a run does not need.
+    """
     loaded = load(Path(p) for p in paths)
     program, diagnostics = check(loaded)
-    if program is not None:
+    if program is not None and warnings:
         diagnostics = sorted(diagnostics + lint(program), key=Diagnostic.sort_key)
     return CheckResult(program, diagnostics, loaded.sources)
 
 
 def load_program(paths: Iterable[str | Path]) -> Program:
     """A checked program, or `RuleCheckError` carrying every error (warnings are allowed)."""
-    result = check_paths(paths)
+    result = check_paths(paths, warnings=False)
     if result.program is None:
         raise RuleCheckError(result.errors)
     return result.program

@@ -16,12 +16,12 @@ with a trailing `*` to cover a family (`request.*`).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 
-@dataclass(frozen=True, slots=True)
-class Entry:
+class Entry(NamedTuple):
+    """One write. A named tuple, not a dataclass: the servo agents write thousands a second."""
+
     key: str
     value: Any
     t: float  # simulated time of the write [s]
@@ -47,15 +47,19 @@ class Store(Protocol):
 class InProcessStore:
     def __init__(self) -> None:
         self._entries: dict[str, Entry] = {}
+        self.generation = 0  # changes when the set of keys changes, so listings can be cached
 
     def get(self, key: str) -> Entry | None:
         return self._entries.get(key)
 
     def put(self, entry: Entry) -> None:
+        if entry.key not in self._entries:
+            self.generation += 1
         self._entries[entry.key] = entry
 
     def delete(self, key: str) -> None:
-        self._entries.pop(key, None)
+        if self._entries.pop(key, None) is not None:
+            self.generation += 1
 
     def keys(self) -> Iterator[str]:
         return iter(list(self._entries))
@@ -74,12 +78,16 @@ class Client:
         self.name = name
         self.reads = frozenset(reads)
         self.writes = frozenset(writes)
-        self._read_prefixes = tuple(k[:-1] for k in self.reads | self.writes if k.endswith("*"))
+        self._readable = self.reads | self.writes
+        self._read_prefixes = tuple(k[:-1] for k in self._readable if k.endswith("*"))
         self._write_prefixes = tuple(k[:-1] for k in self.writes if k.endswith("*"))
+        self._family_cache: dict[str, tuple[int, list[str]]] = {}
 
     def _check(self, key: str, writing: bool) -> None:
+        if key in (self.writes if writing else self._readable):
+            return  # the common case, on the 1 kHz path: one set lookup
         allowed = (_covers(self.writes, self._write_prefixes, key) if writing else
-                   _covers(self.reads | self.writes, self._read_prefixes, key))
+                   _covers(self._readable, self._read_prefixes, key))
         if not allowed:
             mode = "write" if writing else "read"
             declared = sorted(self.writes if writing else self.reads | self.writes)
@@ -87,21 +95,31 @@ class Client:
                                      f"{', '.join(declared) or 'nothing'}")
 
     def get(self, key: str, default: Any = None) -> Any:
-        self._check(key, writing=False)
+        if key not in self._readable:  # inlined fast path of _check: this runs at 1 kHz
+            self._check(key, writing=False)
         entry = self.board.store.get(key)
         return default if entry is None else entry.value
 
     def entry(self, key: str) -> Entry | None:
-        self._check(key, writing=False)
+        if key not in self._readable:
+            self._check(key, writing=False)
         return self.board.store.get(key)
 
     def keys(self, prefix: str) -> list[str]:
         """Keys present now under a registered family prefix (`request.`), sorted."""
         self._check(prefix + "*" if not prefix.endswith("*") else prefix, writing=False)
-        return sorted(k for k in self.board.store.keys() if k.startswith(prefix))
+        generation = getattr(self.board.store, "generation", None)
+        cached = self._family_cache.get(prefix)
+        if generation is not None and cached is not None and cached[0] == generation:
+            return cached[1]
+        found = sorted(k for k in self.board.store.keys() if k.startswith(prefix))
+        if generation is not None:
+            self._family_cache[prefix] = (generation, found)
+        return found
 
     def set(self, key: str, value: Any) -> None:
-        self._check(key, writing=True)
+        if key not in self.writes:
+            self._check(key, writing=True)
         self.board.store.put(Entry(key, value, self.board.now(), self.name))
 
     def clear(self, key: str) -> None:

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .lap_point import LapPoint
 from .laps import Lap, LapLimits
 from .paths import BOUNDS, ParamBounds, Path, PathParams, clamp_params, get_family
 
@@ -59,9 +60,14 @@ class _LapMotion:
 
     def __init__(self, lap: Lap, t_origin: float) -> None:
         self.lap, self.t_origin = lap, t_origin
+        self._point = LapPoint(lap)
 
     def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.lap.state(np.asarray(t, dtype=float) - self.t_origin)
+
+    def state1(self, t: float):
+        """The same at one time, in floats (the 1 kHz path)."""
+        return self._point.state(t - self.t_origin)
 
 
 class _Blend:
@@ -87,6 +93,22 @@ class _Blend:
         dp, dv = pn - po, vn - vo
         return (po + sig * dp, vo + sig * dv + dsig * dp,
                 ao + sig * (an - ao) + 2 * dsig * dv + ddsig * dp)
+
+    def state1(self, t: float):
+        """The same blend at one time, in floats (the 1 kHz path)."""
+        T = self.duration
+        u = min(max((t - self.t0) / T, 0.0), 1.0)
+        sig = u**3 * (10 - 15 * u + 6 * u**2)
+        dsig = 30 * u**2 * (1 - u) ** 2 / T
+        ddsig = 60 * u * (1 - u) * (1 - 2 * u) / T**2
+        (po, vo, ao), (pn, vn, an) = self.old.state1(t), self.new.state1(t)
+        out_p, out_v, out_a = [], [], []
+        for k in (0, 1):
+            dp, dv = pn[k] - po[k], vn[k] - vo[k]
+            out_p.append(po[k] + sig * dp)
+            out_v.append(vo[k] + sig * dv + dsig * dp)
+            out_a.append(ao[k] + sig * (an[k] - ao[k]) + 2 * dsig * dv + ddsig * dp)
+        return tuple(out_p), tuple(out_v), tuple(out_a)
 
 
 class CartTraj:
@@ -156,8 +178,8 @@ class CartTraj:
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position[2], velocity[2], acceleration[2]) at time t, in path coordinates."""
         self._prune(t)
-        p, v, a = self._motion.state(np.asarray(t, dtype=float))
-        return p.copy(), v.copy(), a.copy()
+        p, v, a = self._motion.state1(float(t))
+        return np.array(p), np.array(v), np.array(a)
 
     def references(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised `reference` over times ts (shape (n,) -> three (n, 2) arrays)."""

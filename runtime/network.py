@@ -31,7 +31,7 @@ class Rates:
     perception: float = 1 / 30  # shape and parameter agents: tens of Hz
     sensor: float = 1 / 20  # virtual sensors such as confusion
     preprocessing: float = 1 / 500  # a few hundred Hz
-    carttraj: float = 1e-3  # at the servo's rate
+    carttraj: float = 1e-2  # the servo extrapolates between writes (runtime/reference.py)
 
 
 def _phase(name: str, period: float) -> float:

@@ -72,12 +72,17 @@ class Scheduler:
 
     def run_until(self, t_end: float) -> None:
         """Run every activation due at or before `t_end`, in time order."""
-        heap = self._heap
-        while heap and heap[0][0] <= t_end + 1e-12:
-            t, _, name = heapq.heappop(heap)
-            task = self._tasks.get(name)
+        heap, tasks, order = self._heap, self._tasks, self._order
+        limit = t_end + 1e-12
+        # The hot loop of every run (several thousand activations per simulated second):
+        # the due entry is left at the top while it runs and then replaced in one sift. A
+        # task added meanwhile is due no earlier and has a later order, so it sorts after it.
+        while heap and heap[0][0] <= limit:
+            t, _, name = heap[0]
+            task = tasks.get(name)
             if task is None or task._next != t:
-                continue  # removed, or replaced by a task of the same name
+                heapq.heappop(heap)  # removed, or replaced by a task of the same name
+                continue
             self.now = t
             try:
                 task.fn(t)
@@ -86,7 +91,9 @@ class Scheduler:
                     raise
                 self.on_error(task, t, error)
             task.runs += 1
-            if name in self._tasks and self._tasks[name] is task:
-                task._next = t + self._step_period(task)
-                heapq.heappush(heap, (task._next, next(self._order), name))
+            if tasks.get(name) is task:
+                task._next = t + (task.period if self.jitter == 0.0 else self._step_period(task))
+                heapq.heapreplace(heap, (task._next, next(order), name))
+            else:
+                heapq.heappop(heap)
         self.now = max(self.now, t_end)

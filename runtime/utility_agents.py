@@ -27,7 +27,7 @@ class CartTrajAgent:
 
     name = "carttraj"
 
-    def __init__(self, traj: CartTraj, board: Blackboard, *, period: float = 1e-3,
+    def __init__(self, traj: CartTraj, board: Blackboard, *, period: float = 1e-2,
                  phase: float = 0.0, bounds: dict[str, tuple[float, float]] | None = None):
         """bounds: per parameter, the range the rule files declare (carttraj has its own too)."""
         self.traj = traj

@@ -14,6 +14,7 @@ import numpy as np
 
 from nudge.runtime import keys
 from nudge.runtime.blackboard import Blackboard
+from nudge.runtime.reference import reference_at
 
 from .operator import ScriptedOperator
 
@@ -45,10 +46,10 @@ class KinematicBackend:
         self.reference = np.zeros(2)
 
     def tick(self, t: float) -> None:
-        reference = self.client.get(keys.REFERENCE)
-        if reference is None:
+        entry = self.client.entry(keys.REFERENCE)
+        if entry is None:
             return
-        ref_pos, ref_vel, _ = reference
+        ref_pos, ref_vel, _ = reference_at(entry, t)
         self.reference = ref_pos
         here = ref_pos + self.deflection
         self.applied = self.operator.force(t, here, ref_vel + self.deflection_rate)

@@ -41,8 +41,9 @@ import mujoco
 import numpy as np
 
 from nudge.runtime import keys
-from nudge.runtime.blackboard import Blackboard, Client
+from nudge.runtime.blackboard import Blackboard, Client, Entry
 from nudge.runtime.network import Network
+from nudge.runtime.reference import reference_at
 
 from .dynamics import MujocoDynamics
 from .model import (
@@ -108,12 +109,9 @@ class ReferenceReader:
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position [m], velocity [m/s], acceleration [m/s^2]) in path coordinates at t."""
         entry = self.client.entry(keys.REFERENCE)
-        (p, v, a), t_written = (self.start, 0.0) if entry is None else (entry.value, entry.t)
-        age = t - t_written
-        if age == 0.0:
-            return p, v, a
-        dv = a * age
-        return p + (v + 0.5 * dv) * age, v + dv, a
+        if entry is None:
+            entry = Entry(keys.REFERENCE, self.start, 0.0, "start")
+        return reference_at(entry, t)
 
 
 class ForceWrist(WristSensor):

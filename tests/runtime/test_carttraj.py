@@ -171,3 +171,25 @@ def test_speed_bound_and_continuity_hold_over_random_changes(family, period, cha
         pieces.append(traj.references(grid(times[i], stop)))
     assert_smooth(np.concatenate([p for p, _, _ in pieces]),
                   np.concatenate([v for _, v, _ in pieces]))
+
+
+def test_the_one_time_fast_path_equals_the_vectorised_reference():
+    """carttraj's 1 kHz path (plain floats) and its array path give the same reference."""
+    from nudge.runtime.carttraj import CartTraj
+
+    for family in ("rectangle", "triangle", "cross", "pick"):
+        traj = CartTraj(family, width=0.3, height=0.2, thickness=0.06, period=8.0)
+        traj.set_path(3.0, family="rectangle" if family != "rectangle" else "cross")
+        ts = np.linspace(0.0, 20.0, 777)
+        vp, vv, va = traj.references(ts[ts < 3.0])
+        for k, t in enumerate(ts[ts < 3.0]):
+            p, v, a = traj.reference(t)
+            np.testing.assert_allclose(p, vp[k], atol=1e-12)
+            np.testing.assert_allclose(v, vv[k], atol=1e-12)
+            np.testing.assert_allclose(a, va[k], atol=1e-9)
+        later = ts[ts >= 3.0][:200]  # through the blend (array path first: reference prunes)
+        vp, vv, va = traj.references(later)
+        singles = [traj.reference(t) for t in later]
+        np.testing.assert_allclose([s[0] for s in singles], vp, atol=1e-12)
+        np.testing.assert_allclose([s[1] for s in singles], vv, atol=1e-12)
+        np.testing.assert_allclose([s[2] for s in singles], va, atol=1e-9)

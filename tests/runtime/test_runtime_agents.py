@@ -6,6 +6,7 @@ import pytest
 from runtime_helpers import PROGRAM, Rig
 
 from nudge.runtime import keys
+from nudge.runtime.network import Rates
 
 
 def test_confidence_decays_with_the_rule_files_half_life():
@@ -55,7 +56,7 @@ def test_a_reflex_acts_on_the_tick_that_sees_the_impulse():
     [change] = rig.events.of_kind("param")
     assert change["reflex"] and change["agent"] == "width"
     assert change["to"] - change["from"] == pytest.approx(0.03, abs=1e-6)  # 15 N: 1.5 steps
-    assert change["t"] - evaluation["t"] <= 1e-3 + 1e-9
+    assert change["t"] - evaluation["t"] <= Rates().carttraj + 1e-9  # carttraj's next tick
     assert rig.traj.params.width == pytest.approx(0.27)
 
 
