@@ -62,7 +62,9 @@ class ScriptedOperator:
                 self._start(item, t)
             return
         to_closest = -float(offset @ v) / speed2  # [s] until the straight-line closest point
-        miss = math.hypot(*(offset + v * max(to_closest, 0.0)))
+        if to_closest < 0.0:
+            return  # moving away: this pass is over (or began before `after`); wait for the next
+        miss = math.hypot(*(offset + v * to_closest))
         if miss <= spec.within and to_closest <= spec.duration / 2.0:
             self._start(item, t)
 
