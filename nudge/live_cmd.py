@@ -181,6 +181,7 @@ class ViewerForce:
             raise ValueError(f"drag mode {mode!r}; valid: {', '.join(DRAG_MODES)}")
         self.m, self.d = backend.m, backend.d
         self.physics = backend.physics
+        self.physics.external_enabled = True  # the viewer's drag arrives through `external`
         self.tool = body_id(self.m, TOOL_BODY)
         self.stiffness = stiffness  # [N/m]
         self.mode = mode

@@ -181,6 +181,11 @@ class CartTraj:
         p, v, a = self._motion.state1(float(t))
         return np.array(p), np.array(v), np.array(a)
 
+    def reference_floats(self, t: float):
+        """The same as `reference`, as tuples of floats: what carttraj publishes."""
+        self._prune(t)
+        return self._motion.state1(float(t))
+
     def references(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised `reference` over times ts (shape (n,) -> three (n, 2) arrays)."""
         return self._motion.state(np.asarray(ts, dtype=float))

@@ -8,16 +8,20 @@ acceleration (a corner fillet's start): 0.5 * da * dt^2, about 0.05 mm for 1 m/s
 
 from __future__ import annotations
 
-import numpy as np
-
 from .blackboard import Entry
 
+Vec = tuple[float, float]
 
-def reference_at(entry: Entry, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(position [m], velocity [m/s], acceleration [m/s^2]) of a REFERENCE entry at time t."""
-    p, v, a = entry.value
+
+def reference_at(entry: Entry, t: float) -> tuple[Vec, Vec, Vec]:
+    """(position [m], velocity [m/s], acceleration [m/s^2]) of a REFERENCE entry at time t.
+
+    Plain floats, not numpy: this runs at 1 kHz on two-element vectors, where numpy's per-call
+    cost would be most of the work."""
+    (px, pz), (vx, vz), (ax, az) = entry.value
     age = t - entry.t
     if age == 0.0:
-        return p, v, a
-    dv = a * age
-    return p + (v + 0.5 * dv) * age, v + dv, a
+        return (px, pz), (vx, vz), (ax, az)
+    half = 0.5 * age * age
+    return ((px + vx * age + ax * half, pz + vz * age + az * half),
+            (vx + ax * age, vz + az * age), (ax, az))

@@ -61,8 +61,7 @@ class CartTrajAgent:
                 self._seen[key] = requests.changes[-1].seq
         if changed:
             self._publish_path()
-        position, velocity, acceleration = self.traj.reference(t)
-        self.client.set(keys.REFERENCE, (position, velocity, acceleration))
+        self.client.set(keys.REFERENCE, self.traj.reference_floats(t))
 
     def _apply(self, t: float, agent: str, change) -> bool:
         params = asdict(self.traj.params)

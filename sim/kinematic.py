@@ -49,7 +49,7 @@ class KinematicBackend:
         entry = self.client.entry(keys.REFERENCE)
         if entry is None:
             return
-        ref_pos, ref_vel, _ = reference_at(entry, t)
+        ref_pos, ref_vel, _ = (np.array(v) for v in reference_at(entry, t))
         self.reference = ref_pos
         here = ref_pos + self.deflection
         self.applied = self.operator.force(t, here, ref_vel + self.deflection_rate)

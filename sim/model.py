@@ -103,11 +103,14 @@ class OrientationError:
         self._qd = np.empty(4)
         self._qe = np.empty(4)
         self.out = np.empty(3)
+        self._last_des = None  # a read-only rot_des whose quaternion is in _qd
 
     def __call__(self, rot: np.ndarray, rot_des: np.ndarray) -> np.ndarray:
         mujoco.mju_mat2Quat(self._q, rot.reshape(9))
-        mujoco.mju_mat2Quat(self._qd, rot_des.reshape(9))
-        mujoco.mju_negQuat(self._qd, self._qd)
+        if rot_des is not self._last_des:  # the held orientation rarely changes: keep its quat
+            mujoco.mju_mat2Quat(self._qd, rot_des.reshape(9))
+            mujoco.mju_negQuat(self._qd, self._qd)
+            self._last_des = rot_des if not rot_des.flags.writeable else None
         mujoco.mju_mulQuat(self._qe, self._q, self._qd)  # world-frame rotation rot_des -> rot
         mujoco.mju_quat2Vel(self.out, self._qe, 1.0)
         return self.out

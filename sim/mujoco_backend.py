@@ -78,6 +78,8 @@ VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
 # Path plane axes as columns: world = PATH_ORIGIN + AXES @ p_xz; p_xz = AXES_T @ (world - O).
 AXES = np.stack([PATH_X_AXIS, PATH_Z_AXIS], axis=1)
 AXES_T = np.ascontiguousarray(AXES.T)
+_X_AXIS, _Z_AXIS, _ORIGIN = (tuple(float(c) for c in v) for v in (PATH_X_AXIS, PATH_Z_AXIS,
+                                                                  PATH_ORIGIN))
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,6 +167,7 @@ class PhysicsAgent:
         self.applied = np.zeros(2)  # [N] operator force over the last step, path coordinates
         self.wrench = np.zeros(2)  # [N] last published wrench (estimate + noise)
         self.external = np.zeros(6)  # [N, N m] extra force/torque on the tool (the viewer's)
+        self.external_enabled = False  # set by whoever writes `external` (nudge live)
         self._twist = np.zeros(6)
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
@@ -185,7 +188,10 @@ class PhysicsAgent:
 
     def _read_tip(self) -> None:
         """Tip position and true velocity from the present kinematics (after mj_step1)."""
-        self.position = AXES_T @ (self.d.site_xpos[self.site] - PATH_ORIGIN)
+        x, y, z = self.d.site_xpos[self.site]
+        (x0, x1, x2), (z0, z1, z2), (o0, o1, o2) = _X_AXIS, _Z_AXIS, _ORIGIN
+        x, y, z = x - o0, y - o1, z - o2
+        self.position = np.array((x * x0 + y * x1 + z * x2, x * z0 + y * z1 + z * z2))
         mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self.site,
                                  self._twist, 0)
         self.velocity = AXES_T @ self._twist[3:]
@@ -209,7 +215,8 @@ class PhysicsAgent:
         d.ctrl[:] = 0.0 if torque is None else torque
         applied = self.operator.force(self.time, self.position, self.velocity)
         self.applied = applied
-        pushed = bool(applied[0] or applied[1] or self.external.any())
+        pushed = bool(applied[0] or applied[1]) or (self.external_enabled
+                                                    and bool(self.external.any()))
         if pushed or self._pushed:  # skipped while nobody pushes: xfrc_applied stays 0
             np.matmul(AXES, applied, out=self._force)
             self._force += self.external[:3]
@@ -290,19 +297,23 @@ class OsPPosAgent:
             writes=[ARM_TORQUE])
         self.reference = ReferenceReader(self.client, start)
         self.servo = OsPPos(torque_limits(m), **gains)
-        self.target = OscTarget(rot=TOOL_ROTATION.copy())
+        held = TOOL_ROTATION.copy()
+        held.setflags(write=False)  # constant: the servo may keep its quaternion
+        self.target = OscTarget(rot=held)
 
     def tick(self, t: float) -> None:
         pose = self.client.get(ARM_TOOL_POSE)
         twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
         if pose is None or twist is None or slow is None:
             return
-        p, v, a = self.reference.at(t)
+        (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
-        np.matmul(AXES, p, out=target.pos)
-        target.pos += PATH_ORIGIN
-        np.matmul(AXES, v, out=target.vel[:3])
-        np.matmul(AXES, a, out=target.acc[:3])
+        # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
+        (x0, x1, x2), (z0, z1, z2), (o0, o1, o2) = _X_AXIS, _Z_AXIS, _ORIGIN
+        tp, tv, ta = target.pos, target.vel, target.acc
+        tp[0], tp[1], tp[2] = o0 + px * x0 + pz * z0, o1 + px * x1 + pz * z1, o2 + px * x2 + pz * z2
+        tv[0], tv[1], tv[2] = vx * x0 + vz * z0, vx * x1 + vz * z1, vx * x2 + vz * z2
+        ta[0], ta[1], ta[2] = ax * x0 + az * z0, ax * x1 + az * z1, ax * x2 + az * z2
         tau = self.servo.update(pose.pos, pose.rot, twist, target, slow)
         self.client.set(ARM_TORQUE, tau.copy())
 

@@ -120,7 +120,7 @@ class OsPPos:
         self.hi = np.ascontiguousarray(torque_limits[:, 1])
         self.force = np.zeros(6)  # F'm, unit-inertia command
         self.tau = np.zeros(len(self.lo))  # [N m]
-        self.saturated = False
+        self._unclamped = np.zeros(len(self.lo))  # [N m] the torque before clamping
         self._rot_error = OrientationError()
         self._err = np.zeros(6)
         self._derr = np.zeros(6)
@@ -143,10 +143,14 @@ class OsPPos:
         np.matmul(slow.jt_lam, f, out=self.tau)  # eqs. (2) and (4): J^T Lambda F'm ...
         self.tau += slow.grav  # ... + J^T p(x) = g(q)
         tau = self.tau
-        self.saturated = bool((tau > self.hi).any() or (tau < self.lo).any())
-        np.minimum(tau, self.hi, out=tau)
-        np.maximum(tau, self.lo, out=tau)
+        self._unclamped[:] = tau
+        np.clip(tau, self.lo, self.hi, out=tau)
         return tau
+
+    @property
+    def saturated(self) -> bool:
+        """Whether the last command hit a motor limit (computed when asked, not at 1 kHz)."""
+        return bool((self._unclamped != self.tau).any())
 
 
 class OscLoop:
