@@ -6,7 +6,7 @@
 description: triangle -> rectangle -> triangle, as in the paper's Figure 6
 start: {shape: triangle, width: 0.30, height: 0.20, thickness: 0.06}
 period: 8
-duration: 40
+duration: 44
 seed: 1
 noise: 0.3
 impulses:
@@ -16,6 +16,6 @@ impulses:
   # Phase 2: a push along the intended hypotenuse, inward, at its upper left end (f3), then a
   # push in at the rectangle's upper right corner, collapsing it (f4), bring the triangle back;
   # f5, along the hypotenuse at its lower right end, confirms it.
-  - {label: f3, near: [-0.15, 0.10], after: 20, force: [12, -8], duration: 0.3}
-  - {label: f4, near: [0.15, 0.10], after: 22, force: [-11, -8], duration: 0.3}
-  - {label: f5, near: [0.15, -0.10], after: 26, within: 0.04, force: [-12, 8], duration: 0.3}
+  - {label: f3, near: [-0.15, 0.10], after: 28, force: [12, -8], duration: 0.3}
+  - {label: f4, near: [0.15, 0.10], after: 30, force: [-11, -8], duration: 0.3}
+  - {label: f5, near: [0.15, -0.10], after: 34, within: 0.04, force: [-12, 8], duration: 0.3}

@@ -29,6 +29,10 @@ from .blackboard import Blackboard
 from .records import ChangeRequests, ImpulseRecord, ParameterChange, RunnerUp
 
 RATE_TIME_CONSTANT = 0.25  # [s] smoothing of `rate of` features
+# [s] the token holder's final comparison waits this long after an impulse is posted, so that
+# every voter (each at its own rate, tens of Hz) has taken it in and posted: otherwise the
+# first contender to tick could take the token before a stronger one has answered.
+ARBITRATION_SETTLE = 0.1
 
 
 class AgentShell:
@@ -142,7 +146,11 @@ class ShapeVoter(AgentShell):
                 return
             if runner.agent == self.name:
                 self._withdraw()
-            elif runner.confidence > self.confidence:
+                return
+            latest = self.client.entry(keys.IMPULSE)
+            if latest is not None and t - latest.t < ARBITRATION_SETTLE:
+                return  # the other voters may not have answered this impulse yet
+            if runner.confidence > self.confidence:
                 self.client.set(keys.TOKEN, runner.agent)
                 self.client.set(keys.SHAPE, runner.family)
                 self._withdraw()

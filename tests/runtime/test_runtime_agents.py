@@ -24,23 +24,25 @@ def test_confidence_decays_with_the_rule_files_half_life():
 
 
 def test_token_passes_only_when_the_runner_up_beats_the_holder_and_the_floor_holds():
-    rig = Rig("rectangle")
-    floor = PROGRAM.agents["rectangle"].floor
+    rig = Rig("triangle")
+    floor = PROGRAM.agents["triangle"].floor
     rig.run(1.0)
-    rig.push((-0.15, 0.10), (12.0, -8.0))  # along the would-be hypotenuse, pushing in
-    rig.run(0.5)
-    assert rig.shape() == "rectangle"
-    runner = rig.net.value(keys.RUNNER_UP)
-    assert runner.agent == "triangle" and runner.confidence < floor
-    # the inward push was strongly against the rectangle, yet the holder keeps its floor
-    assert rig.confidence("rectangle") == pytest.approx(floor)
-    rig.run(2.0)
-    assert rig.shape() == "rectangle"
-    rig.push((0.15, 0.10), (-11.0, -8.0))  # collapse the upper right corner
+    rig.push((-0.15, -0.10), (-10.0, -7.0))  # out at a corner: the rectangle gains
     rig.run(0.5)
     assert rig.shape() == "triangle"
+    runner = rig.net.value(keys.RUNNER_UP)
+    assert runner.agent == "rectangle" and PROGRAM.agents["rectangle"].threshold < (
+        runner.confidence) < floor
+    rig.push((0.0, 0.0), (-8.0, -12.0))  # in across the hypotenuse: strongly against it
+    rig.run(0.5)
+    assert rig.confidence("triangle") == pytest.approx(floor)  # yet the floor holds
+    assert rig.shape() == "triangle"
+    for point in ((0.05, -0.033), (-0.05, 0.033)):
+        rig.push(point, (7.0, 10.5))  # pull the hypotenuse out: the rectangle's new corner
+        rig.run(0.5)
+    assert rig.shape() == "rectangle"
     [event] = rig.events.of_kind("shape")
-    assert (event["from"], event["to"], event["agent"]) == ("rectangle", "triangle", "triangle")
+    assert (event["from"], event["to"], event["agent"]) == ("triangle", "rectangle", "rectangle")
     assert event["confidence"] > event["holder_confidence"] >= floor
 
 
@@ -84,7 +86,7 @@ def test_confusion_rises_when_two_shape_agents_compete():
     rig = Rig("rectangle")
     rig.run(2.0)
     assert rig.net.value("confusion") == 0.0
-    rig.push((-0.15, 0.10), (12.0, -8.0))  # the triangle becomes a contender
+    rig.push((-0.15, -0.10), (10.0, 7.0))  # in at a corner: the cross becomes a contender
     rig.run(1.0)
     assert rig.net.value(keys.RUNNER_UP_CONFIDENCE) > 0.25
     assert rig.net.value("confusion") > 0.5

@@ -39,6 +39,15 @@ def test_figure6_goes_triangle_rectangle_triangle_in_few_impulses():
     assert result.events.of_kind("param") == []
 
 
+def test_the_holder_lets_every_voter_answer_an_impulse_before_it_passes_the_token():
+    from nudge.runtime.shell import ARBITRATION_SETTLE
+
+    result = replay("figure6")
+    for shape in result.events.of_kind("shape"):
+        last = max(e["t"] for e in result.events.of_kind("impulse") if e["t"] <= shape["t"])
+        assert shape["t"] - last >= ARBITRATION_SETTLE
+
+
 def test_width_example_widens_by_reflex_then_by_vote():
     result = replay("width")
     changes = result.events.of_kind("param")
