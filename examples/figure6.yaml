@@ -6,7 +6,7 @@
 description: triangle -> rectangle -> triangle, as in the paper's Figure 6
 start: {shape: triangle, width: 0.30, height: 0.20, thickness: 0.06}
 period: 8
-duration: 44
+duration: 48
 seed: 1
 noise: 0.3
 impulses:
