@@ -11,6 +11,9 @@ from nudge.sim.replay import run_script
 from nudge.sim.script import ScriptError, load_script, parse_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+# Every example must do what its comment says on the fast compliance model and on the real
+# MuJoCo arm (whole runs: about 7 s of wall time for all four on MuJoCo).
+BOTH_BACKENDS = pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
 
 
 def replay(name: str, **kwargs):
@@ -30,8 +33,9 @@ def impulses_before(result, t: float) -> int:
     return sum(e["t"] <= t for e in result.events.of_kind("impulse"))
 
 
-def test_figure6_goes_triangle_rectangle_triangle_in_few_impulses():
-    result = replay("figure6")
+@BOTH_BACKENDS
+def test_figure6_goes_triangle_rectangle_triangle_in_few_impulses(backend):
+    result = replay("figure6", backend=backend)
     assert shape_changes(result) == [("triangle", "rectangle"), ("rectangle", "triangle")]
     first, second = (e["t"] for e in result.events.of_kind("shape"))
     assert impulses_before(result, first) == 2  # f1 and f2 on the hypotenuse
@@ -48,8 +52,9 @@ def test_the_holder_lets_every_voter_answer_an_impulse_before_it_passes_the_toke
         assert shape["t"] - last >= ARBITRATION_SETTLE
 
 
-def test_width_example_widens_by_reflex_then_by_vote():
-    result = replay("width")
+@BOTH_BACKENDS
+def test_width_example_widens_by_reflex_then_by_vote(backend):
+    result = replay("width", backend=backend)
     changes = result.events.of_kind("param")
     assert [(c["name"], c["reflex"]) for c in changes] == [("width", True), ("width", False)]
     assert all(c["to"] > c["from"] for c in changes)
@@ -58,15 +63,17 @@ def test_width_example_widens_by_reflex_then_by_vote():
     assert end["params"]["width"] > 0.24 + 0.04
 
 
-def test_thickness_example_thickens_then_thins_the_cross():
-    result = replay("thickness")
+@BOTH_BACKENDS
+def test_thickness_example_thickens_then_thins_the_cross(backend):
+    result = replay("thickness", backend=backend)
     changes = [(c["name"], c["from"], c["to"]) for c in result.events.of_kind("param")]
     assert changes == [("thickness", 0.06, 0.07), ("thickness", 0.07, 0.06)]
     assert shape_changes(result) == []
 
 
-def test_pick_example_reaches_pick_and_place():
-    result = replay("pick")
+@BOTH_BACKENDS
+def test_pick_example_reaches_pick_and_place(backend):
+    result = replay("pick", backend=backend)
     assert shape_changes(result) == [("rectangle", "pick")]
     assert impulses_before(result, result.events.of_kind("shape")[0]["t"]) == 2
 
