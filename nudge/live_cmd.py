@@ -93,68 +93,33 @@ def _script(args: argparse.Namespace):
         name="command line")
 
 
-def _printer(log):
-    """An on_event that records every event and prints the ones a person watches for."""
-
-    def on_event(kind: str, fields: dict) -> None:
-        log(kind, fields)
-        event = log.events[-1]
-        t = event["t"]
-        if kind == "shape":
-            print(f"{t:8.2f} s  shape {event['from']} -> {event['to']}", flush=True)
-        elif kind == "param":
-            how = "reflex" if event["reflex"] else "vote"
-            print(f"{t:8.2f} s  {event['name']} {event['from']:.3f} -> {event['to']:.3f} "
-                  f"({event['agent']}, {how})", flush=True)
-        elif kind == "impulse":
-            fx, fz = event["force"]
-            print(f"{t:8.2f} s  impulse {event['index']}: ({fx:+.1f}, {fz:+.1f}) N for "
-                  f"{event['duration']:.2f} s at ({event['point'][0]:+.3f}, "
-                  f"{event['point'][1]:+.3f}) m", flush=True)
-        elif kind in _PRINTED:
-            detail = {k: v for k, v in event.items() if k not in ("t", "kind")}
-            print(f"{t:8.2f} s  {kind} {detail}", flush=True)
-
-    return on_event
+def _print_event(kind: str, event: dict) -> None:
+    """Print, as they happen, the events a person watching the robot cares about."""
+    t = event["t"]
+    if kind == "shape":
+        print(f"{t:8.2f} s  shape {event['from']} -> {event['to']}", flush=True)
+    elif kind == "param":
+        how = "reflex" if event["reflex"] else "vote"
+        print(f"{t:8.2f} s  {event['name']} {event['from']:.3f} -> {event['to']:.3f} "
+              f"({event['agent']}, {how})", flush=True)
+    elif kind == "impulse":
+        fx, fz = event["force"]
+        print(f"{t:8.2f} s  impulse {event['index']}: ({fx:+.1f}, {fz:+.1f}) N for "
+              f"{event['duration']:.2f} s at ({event['point'][0]:+.3f}, "
+              f"{event['point'][1]:+.3f}) m", flush=True)
+    elif kind in _PRINTED:
+        detail = {k: v for k, v in event.items() if k not in ("t", "kind")}
+        print(f"{t:8.2f} s  {kind} {detail}", flush=True)
 
 
 def build(script, *, base: Path, seed: int, rules: Path | None, noise: float):
-    """Network, backend, event log and trace, wired as `run_script` wires them."""
-    from dataclasses import asdict
+    """Network, backend, event log and trace, wired exactly as `nudge sim` wires them."""
+    from nudge.sim.replay import assemble
 
-    from nudge.dsl import load_program
-    from nudge.rules import rules_dir
-    from nudge.runtime import keys
-    from nudge.runtime.carttraj import CartTraj
-    from nudge.runtime.network import Network
-    from nudge.sim.mujoco_backend import MujocoBackend
-    from nudge.sim.operator import ScriptedOperator
-    from nudge.sim.recorder import TRACE_COLUMNS, EventLog, TraceRecorder
-    from nudge.sim.replay import TRACE_PERIOD, _sampler, _schedule_directives
-
-    program = load_program([rules or script.resolve(base) or rules_dir()])
-    start = script.start
-    traj = CartTraj(start.shape, width=start.width, height=start.height,
-                    thickness=start.thickness, period=script.period)
-    log = EventLog()
-    network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
-                      seed=seed, on_event=_printer(log))
-    backend = MujocoBackend(network, ScriptedOperator(script.impulses), seed=seed, noise=noise)
-    for task in backend.tasks():
-        network.add_task(task.name, task.period, task.tick)
-    _schedule_directives(network, script, base)
-    agents = sorted(network.agents)
-    parameters = tuple(asdict(traj.params))
-    recorder = TraceRecorder(
-        TRACE_COLUMNS + parameters + tuple(keys.confidence(a) for a in agents)
-        + (keys.RUNNER_UP_CONFIDENCE,),
-        _sampler(network, backend, agents, parameters), period=TRACE_PERIOD)
-    network.add_task(recorder.name, recorder.period, recorder.tick)
-    log("start", {"t": 0.0, "shape": start.shape,
-                  "params": {k: round(v, 6) for k, v in asdict(traj.params).items()},
-                  "period": script.period, "seed": seed, "backend": "mujoco", "live": True,
-                  "agents": agents})
-    return network, backend, log, recorder
+    session = assemble(script.model_copy(update={"noise": noise}), base=base,
+                       backend="mujoco", seed=seed, rules=rules, observe=_print_event,
+                       live=True)
+    return session.network, session.backend, session.events, session.recorder
 
 
 class ViewerForce:

@@ -56,20 +56,49 @@ class RunResult:
         write_run(out_dir, self.events, self.trace)
 
 
-def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
-               seed: int | None = None, rules: Path | None = None) -> RunResult:
+@dataclass
+class Session:
+    """A network, its plant, operator and recorder, wired and ready to run (or run live)."""
+
+    script: Script
+    events: EventLog
+    network: Network
+    backend: object
+    operator: ScriptedOperator
+    recorder: TraceRecorder
+    traj: CartTraj
+
+    def finish(self, t: float) -> RunResult:
+        """Log what never happened and how it ended; the run stops at `t`."""
+        for number in self.operator.unfired():
+            self.events("impulse_not_fired", {"t": t, "number": number})
+        final = {k: round(v, 6) for k, v in asdict(self.traj.params).items()}
+        self.events("end", {"t": t, "shape": self.traj.family, "params": final})
+        return RunResult(self.script, self.events, self.recorder, self.network, self.backend)
+
+
+def assemble(script: Script, *, base: Path = Path("."), backend: str | None = None,
+             seed: int | None = None, rules: Path | None = None,
+             observe: Callable[[str, dict], None] | None = None, **start_fields) -> Session:
+    """Build everything a run needs. `observe` sees every event after it is logged (the live
+    viewer prints some); `start_fields` are added to the `start` event."""
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
-    rules_path = rules or script.resolve(base) or rules_dir()
-    program = load_program([rules_path])
+    program = load_program([rules or script.resolve(base) or rules_dir()])
     start = script.start
     traj = CartTraj(start.shape, width=start.width, height=start.height,
                     thickness=start.thickness, period=script.period)
     events = EventLog()
+
+    def on_event(kind: str, fields: dict) -> None:
+        events(kind, fields)
+        if observe is not None:
+            observe(kind, events.events[-1])
+
     operator = ScriptedOperator(script.impulses)
     trackball = script.input == "trackball"
     network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
-                      seed=seed, on_event=events,
+                      seed=seed, on_event=on_event,
                       preprocessor=TrackballPreprocessor(gain=GAIN) if trackball else None,
                       input_key=TRACKBALL if trackball else keys.WRENCH)
     # With a trackball the hand is on the device, not on the tool: the plant feels nothing.
@@ -90,15 +119,18 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
         _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
     network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in asdict(traj.params).items()}
-    events("start", {"t": 0.0, "shape": start.shape, "params": params,
-                     "period": script.period, "seed": seed, "backend": backend_name,
-                     "agents": agents, "rules": str(rules or script.rules or "shipped")})
-    network.run_until(script.duration)
-    for number in operator.unfired():
-        events("impulse_not_fired", {"t": script.duration, "number": number})
-    final = {k: round(v, 6) for k, v in asdict(traj.params).items()}
-    events("end", {"t": script.duration, "shape": traj.family, "params": final})
-    return RunResult(script, events, recorder, network, plant)
+    on_event("start", {"t": 0.0, "shape": start.shape, "params": params,
+                       "period": script.period, "seed": seed, "backend": backend_name,
+                       "agents": agents, "rules": str(rules or script.rules or "shipped"),
+                       **start_fields})
+    return Session(script, events, network, plant, operator, recorder, traj)
+
+
+def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
+               seed: int | None = None, rules: Path | None = None) -> RunResult:
+    session = assemble(script, base=base, backend=backend, seed=seed, rules=rules)
+    session.network.run_until(script.duration)
+    return session.finish(script.duration)
 
 
 def _sampler(network: Network, plant, agents: list[str], parameters: tuple[str, ...]):
