@@ -64,13 +64,12 @@ FIGURE_FILE = "figure.png"
 
 REQUIRED_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz")
 TEXT_COLUMNS = frozenset({"shape"})  # every other named column of the spec is numeric
-NUMERIC_COLUMNS = frozenset(REQUIRED_COLUMNS + ("width", "height", "thickness"))
+NUMERIC_COLUMNS = frozenset(REQUIRED_COLUMNS)
 CONFIDENCE_PREFIX = "confidence."
-
-KNOWN_SHAPES = ("rectangle", "triangle", "cross", "pick")
-PARAMETER_AGENTS = frozenset({"width", "height", "thick", "thickness"})
-SIGNED_AGENTS = frozenset({"thick"})
-LENGTH_PARAMETERS = frozenset({"width", "height", "thickness"})  # [m], labelled in cm
+# No shape, agent or parameter name is known here: the start event says which families exist
+# (`families`), what kind each agent is (`agent_kinds`) and each parameter's unit
+# (`parameter_units`); without them the figure falls back on what the data shows.
+AGENT_KINDS = ("shape", "parameter", "signed", "sensor")
 
 FIG_WIDTH = 12.0  # [in]
 FIG_HEIGHT = 10.0  # [in] with one row of spatial panels
@@ -84,9 +83,8 @@ STRIP_WIDTH_IN = 0.71 * FIG_WIDTH  # [in] about the width of the strip chart's a
 SAME_TIME = 0.05  # [s] parameter changes closer than this share one label
 PARAM_FONT = 8.5  # [pt]
 
-SHAPE_COLORS = {"rectangle": "tab:blue", "triangle": "tab:orange", "cross": "tab:green",
-                "pick": "tab:purple"}
-SPARE_COLORS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+SHAPE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink",
+                "tab:olive", "tab:cyan")  # by the family's place in the run's family list
 PARAMETER_COLORS = ("tab:olive", "tab:cyan", "tab:pink", "tab:brown", "tab:gray")
 FORCE_COLOR = "tab:red"
 X_COLOR, Z_COLOR = "black", "0.45"
@@ -257,12 +255,18 @@ class ParamChange:
     agent: str = ""
     reflex: bool = False
 
+    unit: str | None = None  # the unit the rule files declare it in, e.g. "cm"
+
     @property
     def label(self) -> str:
         delta = self.after - self.before
-        if self.name in LENGTH_PARAMETERS:
-            return f"{self.name} {delta * 100:+.3g} cm"
+        if self.unit:
+            scale = _UNIT_SCALES.get(self.unit, 1.0)
+            return f"{self.name} {delta / scale:+.3g} {self.unit}"
         return f"{self.name} {delta:+.3g}"
+
+
+_UNIT_SCALES = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "deg": math.pi / 180, "rad": 1.0}
 
 
 @dataclass(frozen=True)
@@ -336,9 +340,11 @@ def load_run(folder: Path | str) -> Run:
                 (float(e["point"][0]), float(e["point"][1])),
                 (float(e["force"][0]), float(e["force"][1])))
         for e in events if e["kind"] == "impulse")
+    units = start.get("parameter_units") or {}
     params = tuple(
         ParamChange(float(e["t"]), str(e["name"]), float(e["from"]), float(e["to"]),
-                    str(e.get("agent", "")), bool(e.get("reflex", False)))
+                    str(e.get("agent", "")), bool(e.get("reflex", False)),
+                    units.get(str(e["name"])))
         for e in events if e["kind"] == "param")
     period = start.get("period")
     return Run(folder, events, trace, phases, impulses, params,
@@ -379,10 +385,14 @@ def lap_window(t: np.ndarray, ref: np.ndarray, phase: Phase,
 # ---- drawing ----------------------------------------------------------------------------------
 
 def _shape_color(shape: str, shapes: Sequence[str]) -> str:
-    if shape in SHAPE_COLORS:
-        return SHAPE_COLORS[shape]
-    others = [s for s in dict.fromkeys(shapes) if s not in SHAPE_COLORS]
-    return SPARE_COLORS[others.index(shape) % len(SPARE_COLORS)] if shape in others else "0.3"
+    """A family's colour from its place in `shapes` (the run's family list), so that one family
+    keeps its colour from run to run."""
+    order = list(dict.fromkeys(shapes))
+    return SHAPE_COLORS[order.index(shape) % len(SHAPE_COLORS)] if shape in order else "0.3"
+
+
+def _families(run) -> list[str]:
+    return list(run.start.get("families") or []) + [p.shape for p in run.phases]
 
 
 def _levels(positions: Iterable[float], widths: Iterable[float]) -> list[int]:
@@ -506,8 +516,9 @@ def _draw_params(ax, run: Run, colors: dict[str, str]) -> None:
 def _draw_confidence(ax, run: Run, colors: dict[str, str]) -> None:
     t = run.trace["t"]
     keep = _thin(len(t))
-    shapes = set(KNOWN_SHAPES) | {p.shape for p in run.phases}
+    shapes = _families(run)
     voters = {c.agent for c in run.param_changes if c.agent}
+    declared = run.start.get("agent_kinds") or {}
     for phase in run.phases:
         ax.axvspan(phase.t0, phase.t1, color=colors[phase.shape], alpha=0.08, lw=0)
     for phase in run.phases[1:]:
@@ -516,14 +527,17 @@ def _draw_confidence(ax, run: Run, colors: dict[str, str]) -> None:
     for agent in run.agents:
         values = run.trace[CONFIDENCE_PREFIX + agent]
         negative = bool(np.nanmin(values, initial=0.0) < 0)
-        kinds[agent] = (0 if agent in shapes else 2 if agent in SIGNED_AGENTS or negative
-                        else 1 if agent in PARAMETER_AGENTS or agent in voters else 3)
+        if declared.get(agent) in AGENT_KINDS:
+            kinds[agent] = AGENT_KINDS.index(declared[agent])
+        else:  # an older or hand-made run: read the kind off the data
+            kinds[agent] = (0 if agent in shapes else 2 if negative
+                            else 1 if agent in voters else 3)
     signed = 2 in kinds.values()
     n_param = 0
     for agent in sorted(kinds, key=kinds.get):  # shapes, parameters, signed, sensors
         kind = kinds[agent]
         if kind == 0:
-            style = {"color": _shape_color(agent, list(shapes)), "lw": 2.2, "ls": "-"}
+            style = {"color": _shape_color(agent, shapes), "lw": 2.2, "ls": "-"}
         elif kind in (1, 2):
             style = {"color": PARAMETER_COLORS[n_param % len(PARAMETER_COLORS)], "lw": 1.6,
                      "ls": "--" if kind == 1 else "-."}
@@ -696,7 +710,7 @@ def build_figure(run: Run) -> Figure:
     The spatial axes carry `gid` "spatial:N" (N the phase number), and every impulse arrow is
     a FancyArrowPatch with gid "impulse:fK" (the key arrow has gid "arrow-key").
     """
-    shapes = [p.shape for p in run.phases]
+    shapes = _families(run)
     colors = {s: _shape_color(s, shapes) for s in shapes}
     n = len(run.phases)
     per_row = min(n, PANELS_PER_ROW)

@@ -17,6 +17,7 @@ from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.network import Network
+from nudge.runtime.paths import family_names
 from nudge.runtime.preprocessing import TrackballPreprocessor
 from nudge.runtime.utility_agents import TRACKBALL
 
@@ -119,10 +120,16 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
     network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in asdict(traj.params).items()}
-    on_event("start", {"t": 0.0, "shape": start.shape, "params": params,
-                       "period": script.period, "seed": seed, "backend": backend_name,
-                       "agents": agents, "rules": str(rules or script.rules or "shipped"),
-                       **start_fields})
+    on_event("start", {
+        "t": 0.0, "shape": start.shape, "params": params, "period": script.period,
+        "seed": seed, "backend": backend_name, "agents": agents,
+        "rules": str(rules or script.rules or "shipped"),
+        # what a reader of the log (the figure, say) needs, so that it knows no names itself
+        "families": list(family_names()),
+        "agent_kinds": {a: network.agents[a].spec.kind for a in agents},
+        "parameter_units": {p: program.parameters[p].unit for p in parameters
+                            if p in program.parameters},
+        **start_fields})
     return Session(script, events, network, plant, operator, recorder, traj)
 
 

@@ -130,7 +130,12 @@ def write_run(folder: Path, *, phases: Sequence[tuple[str, float]], duration: fl
     events.append({"t": 1.0, "kind": "agent_fault", "agent": "cross", "error": "boom"})
     events.sort(key=lambda e: e["t"])
     events.insert(0, {"t": 0.0, "kind": "start", "shape": phases[0][0], "params": first,
-                      "period": PERIOD, "seed": seed, "backend": "synthetic"})
+                      "period": PERIOD, "seed": seed, "backend": "synthetic",
+                      "parameter_units": {"width": "cm", "height": "cm", "thickness": "cm"},
+                      "families": list(SHAPE_AGENTS),
+                      "agent_kinds": {**{a: "shape" for a in SHAPE_AGENTS},
+                                      "width": "parameter", "height": "parameter",
+                                      "thick": "signed", "confusion": "sensor"}})
     events.append({"t": float(t[-1]), "kind": "end", "shape": phases[-1][0], "params": values})
     (folder / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
     return folder
