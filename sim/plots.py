@@ -747,9 +747,9 @@ def build_figure(run: Run) -> Figure:
     details = [f"seed {start['seed']}" if "seed" in start else "",
                f"backend {start['backend']}" if "backend" in start else "",
                f"period {run.period:g} s" if run.period else ""]
-    fig.suptitle(f"Run {run.folder.resolve().name}: "
-                 + " \u2192 ".join(shapes) + "   " + ", ".join(d for d in details if d),
-                 fontsize=13)
+    visited = " \u2192 ".join(p.shape for p in run.phases)
+    fig.suptitle(f"Run {run.folder.resolve().name}: {visited}   "
+                 + ", ".join(d for d in details if d), fontsize=13)
     fig.draw_without_rendering()  # the layout: now label sizes and places are known in pixels
     renderer = fig.canvas.get_renderer()
     for job in jobs:
