@@ -33,14 +33,23 @@ KIND_WORDS = {"shape": "shape", "parameter": "parameter", "signed": "signed para
 
 def check_agents(ctx: Context) -> None:
     for rule_file in ctx.loaded.files:
-        logic = "min_max"
+        logic = _file_logic(ctx, rule_file)
         for item in rule_file.items:
-            if isinstance(item, ast.Logic) and item.name.text in LOGICS:
-                logic = item.name.text
-            elif isinstance(item, ast.AgentDecl):
+            if isinstance(item, ast.AgentDecl):
                 agent = _agent(ctx, item, logic)
                 if agent is not None and item.name.text not in ctx.program.agents:
                     ctx.program.agents[item.name.text] = agent
+
+
+def _file_logic(ctx: Context, rule_file: ast.RuleFile) -> str:
+    """A file's `logic:` holds for every agent in it, wherever it stands; once per file."""
+    statements = rule_file.of_type(ast.Logic)
+    for extra in statements[1:]:
+        ctx.error("E102", "'logic' is set twice in this file (first at line "
+                  f"{statements[0].span.line})", extra.span)
+    if statements and statements[0].name.text in LOGICS:
+        return statements[0].name.text
+    return "min_max"
 
 
 def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:

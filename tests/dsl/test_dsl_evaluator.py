@@ -184,3 +184,12 @@ def test_activations_stay_in_the_unit_interval():
     for result in compile_program(program).evaluate(random_impulses(program, 5000, 2)).values():
         assert np.all((result.activations >= 0.0) & (result.activations <= 1.0))
         assert np.all(np.isfinite(result.delta))
+
+
+def test_a_files_logic_holds_for_agents_declared_before_it(tmp_path):
+    rules = " rule both: when x is mid and push is firm then excite 1"
+    path = tmp_path / "late_logic.nudge"
+    path.write_text(HAND + shape_agent(rules) + "logic: product\n")
+    net = compile_program(load_program([path]))
+    assert net.agents["s"].evaluate_one({"x": 0.5, "push": 13.0}).activations == (
+        pytest.approx(0.4),)
