@@ -19,7 +19,7 @@ from .checker import check
 from .compiler import CompiledAgent, CompiledNetwork, Evaluation, OneEvaluation, compile_program
 from .diagnostics import CODES, Diagnostic, NudgeError, RuleCheckError, RuleSyntaxError, Severity
 from .lint import lint
-from .loader import load
+from .loader import expand, load
 from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
 
 __all__ = [
@@ -50,10 +50,12 @@ def check_paths(paths: Iterable[str | Path], *, warnings: bool = True) -> CheckR
 
     `warnings=False` skips the linter's numeric checks, which loading for a run does not need.
     """
-    loaded = load(Path(p) for p in paths)
+    paths = [Path(p) for p in paths]
+    loaded = load(paths)
     program, diagnostics = check(loaded)
     if program is not None and warnings:
-        diagnostics = sorted(diagnostics + lint(program), key=Diagnostic.sort_key)
+        targets = {path.resolve() for path in expand(paths)}
+        diagnostics = sorted(diagnostics + lint(program, targets), key=Diagnostic.sort_key)
     return CheckResult(program, diagnostics, loaded.sources)
 
 

@@ -9,6 +9,7 @@ piecewise-linear membership takes its interior values), and on every crisp value
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import numpy as np
 
@@ -21,7 +22,12 @@ GRID_LIMIT = 200_000  # larger products are sampled (seeded) rather than enumera
 COVERAGE_SAMPLES = 2001
 
 
-def lint(program: Program) -> list[Diagnostic]:
+def lint(program: Program, targets: set[Path] | None = None) -> list[Diagnostic]:
+    """Warnings about the definitions in `targets` (resolved paths; all files when None).
+
+    Files that were only pulled in by `use` are not linted: checking one agent file should
+    speak of that file, not of every set of the shared library it uses.
+    """
     out: list[Diagnostic] = []
     for feature in program.features.values():
         out.extend(_coverage(feature))
@@ -29,7 +35,9 @@ def lint(program: Program) -> list[Diagnostic]:
         out.extend(_dead_rules(agent, program.features))
     if program.agents:
         out.extend(_unused(program))
-    return out
+    if targets is None:
+        return out
+    return [d for d in out if d.span.path.resolve() in targets]
 
 
 def _coverage(feature: Feature) -> list[Diagnostic]:
