@@ -68,3 +68,9 @@ def test_console_script_runs_without_traceback(tmp_path):
     assert run.returncode == 1
     assert "Traceback" not in run.stderr + run.stdout
     assert "bad.nudge:1:13: E001 expected a name" in run.stdout
+
+
+def test_one_agent_file_is_checked_without_the_noise_of_its_shared_definitions(capsys):
+    # features.nudge defines sets the cross agent never reads: not the cross file's business
+    assert main(["check", "--strict", str(rules_dir() / "cross.nudge")]) == 0
+    assert "0 errors, 0 warnings" in capsys.readouterr().err
