@@ -188,6 +188,10 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
         ctx.error("E114", f"unknown membership shape '{shape}'{suggest(shape, SHAPES)} "
                   f"(valid: {', '.join(SHAPES)})", decl.shape.span)
         return None
+    if period is not None and shape.endswith("_shoulder"):
+        ctx.error("E114", f"a {shape} has no end on a circular domain: it would be 1 for half a "
+                  f"turn and then jump to 0; use a trapezoid", decl.shape.span)
+        return None
     count, order = SHAPES[shape]
     if len(decl.args) != count:
         ctx.error("E114", f"{shape} takes {count} values ({order}), got {len(decl.args)}",
