@@ -12,7 +12,16 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from nudge.runtime.paths import family_names
 
 
 class ScriptError(ValueError):
@@ -25,6 +34,14 @@ class _Strict(BaseModel):
 
 class Start(_Strict):
     shape: str = Field(description="trajectory family to start on")
+
+    @field_validator("shape")
+    @classmethod
+    def _known_family(cls, shape: str) -> str:
+        if shape not in family_names():
+            raise ValueError(f"unknown family '{shape}'; valid: {', '.join(family_names())}")
+        return shape
+
     width: float = Field(0.30, gt=0, description="[m]")
     height: float = Field(0.20, gt=0, description="[m]")
     thickness: float = Field(0.06, gt=0, description="[m] (cross only)")

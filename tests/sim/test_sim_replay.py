@@ -113,6 +113,7 @@ def test_removing_the_confusion_agent_degrades_gracefully():
     ("start: {shape: rectangle}\nduration: 5\nimpulses: [{force: [1, 2]}]\n", "impulses.0"),
     ("start: {shape: rectangle, widht: 0.3}\nduration: 5\n", "start.widht"),
     ("duration: 5\n", "start"),
+    ("start: {shape: hexagon}\nduration: 5\n", "start.shape"),
 ])
 def test_a_bad_script_names_the_field(text, field):
     with pytest.raises(ScriptError, match=rf"(?m)^{field}: "):
