@@ -36,6 +36,7 @@ its output at construction, so the first physics step already has a proper torqu
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -82,8 +83,15 @@ _X_AXIS, _Z_AXIS, _ORIGIN = (tuple(float(c) for c in v) for v in (PATH_X_AXIS, P
                                                                   PATH_ORIGIN))
 
 
-@dataclass(frozen=True, slots=True)
-class ToolPose:
+def _to_path(x: float, y: float, z: float) -> tuple[float, float]:
+    """A world vector's in-plane components (x, z) in path coordinates, in floats."""
+    (x0, x1, x2), (z0, z1, z2) = _X_AXIS, _Z_AXIS
+    return x * x0 + y * x1 + z * x2, x * z0 + y * z1 + z * z2
+
+
+class ToolPose(NamedTuple):
+    """A named tuple, not a frozen dataclass: physics writes one every millisecond."""
+
     pos: np.ndarray  # (3,) [m] tool tip, world
     rot: np.ndarray  # (3, 3) tool axes as columns, world
 
@@ -188,13 +196,11 @@ class PhysicsAgent:
 
     def _read_tip(self) -> None:
         """Tip position and true velocity from the present kinematics (after mj_step1)."""
-        x, y, z = self.d.site_xpos[self.site]
-        (x0, x1, x2), (z0, z1, z2), (o0, o1, o2) = _X_AXIS, _Z_AXIS, _ORIGIN
-        x, y, z = x - o0, y - o1, z - o2
-        self.position = np.array((x * x0 + y * x1 + z * x2, x * z0 + y * z1 + z * z2))
+        x, y, z = self.d.site_xpos[self.site].tolist()  # floats: cheaper than numpy for 3
+        self.position = np.array(_to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2]))
         mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self.site,
                                  self._twist, 0)
-        self.velocity = AXES_T @ self._twist[3:]
+        self.velocity = np.array(_to_path(*self._twist[3:].tolist()))
 
     def publish(self) -> None:
         d = self.d
@@ -223,7 +229,7 @@ class PhysicsAgent:
             apply_tool_force(m, d, self._force, self.external[3:])
             self._pushed = pushed
         mujoco.mj_step2(m, d)
-        wrench = AXES_T @ self.sensor.update_force()
+        wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         if self.noise:
             wrench += self.rng.normal(0.0, self.noise, 2)
         self.wrench = wrench
@@ -279,7 +285,7 @@ class VelosAgent:
             return
         twist = self.velos.update(qdot, slow.jac)
         self.client.set(OS_VELOCITY, twist.copy())
-        self.client.set(keys.EE_VELOCITY, AXES_T @ twist[:3])
+        self.client.set(keys.EE_VELOCITY, np.array(_to_path(*twist[:3].tolist())))
 
 
 class OsPPosAgent:
