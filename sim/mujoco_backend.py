@@ -76,9 +76,8 @@ SLOW_PERIOD = 0.01  # [s] osslow, 100 Hz
 SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
 VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
 
-# Path plane axes as columns: world = PATH_ORIGIN + AXES @ p_xz; p_xz = AXES_T @ (world - O).
+# Path plane axes as columns: world = PATH_ORIGIN + AXES @ p_xz; `_to_path` goes back.
 AXES = np.stack([PATH_X_AXIS, PATH_Z_AXIS], axis=1)
-AXES_T = np.ascontiguousarray(AXES.T)
 _X_AXIS, _Z_AXIS, _ORIGIN = (tuple(float(c) for c in v) for v in (PATH_X_AXIS, PATH_Z_AXIS,
                                                                   PATH_ORIGIN))
 
