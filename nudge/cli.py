@@ -13,25 +13,14 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from . import __version__, check_cmd
+from . import __version__, check_cmd, explain_cmd, live_cmd, plot_cmd, sim_cmd
 
 INTERNAL_ERROR = 3
 
-_COMMANDS = {"check": check_cmd}
-
-
-def _optional_commands() -> dict:
-    """Commands whose modules need the heavier layers are imported only when present."""
-    found = {}
-    for name in ("sim", "explain", "plot", "live"):
-        try:
-            module = __import__(f"nudge.{name}_cmd", fromlist=["add_arguments"])
-        except ModuleNotFoundError as error:
-            if error.name != f"nudge.{name}_cmd":
-                raise
-            continue
-        found[name] = module
-    return found
+# Each module imports its heavy layers (MuJoCo, matplotlib) inside `run`, so `nudge check`
+# never pays for them.
+_COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
+             "live": live_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
@@ -39,10 +28,9 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict]:
         prog="nudge", description="Nudge a robot's repeating trajectory into a new one.")
     parser.add_argument("--version", action="version", version=f"nudge {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    commands = {**_COMMANDS, **_optional_commands()}
-    for name, module in commands.items():
+    for name, module in _COMMANDS.items():
         module.add_arguments(sub.add_parser(name, help=module.HELP, description=module.HELP))
-    return parser, commands
+    return parser, _COMMANDS
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
                                                 noise=noise)
     except NudgeError as error:
         for diagnostic in error.diagnostics:
-            print(diagnostic.render(None), file=sys.stderr)
+            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
         return 1
     except (KeyError, ValueError, FileNotFoundError) as error:
         message = error.args[0] if isinstance(error, KeyError) and error.args else error

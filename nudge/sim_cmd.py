@@ -39,14 +39,8 @@ def run(args: argparse.Namespace) -> int:
         result = run_script(script, base=args.script.parent, backend=args.backend,
                             seed=args.seed, rules=args.rules)
     except NudgeError as error:
-        from nudge.dsl import check_paths
-
-        sources = {}
         for diagnostic in error.diagnostics:
-            path = diagnostic.span.path
-            if path not in sources and path.is_file():
-                sources[path] = check_paths([path]).sources.get(path)
-            print(diagnostic.render(sources.get(path)), file=sys.stderr)
+            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
         return 1
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)

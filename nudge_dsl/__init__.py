@@ -63,5 +63,5 @@ def load_program(paths: Iterable[str | Path]) -> Program:
     """A checked program, or `RuleCheckError` carrying every error (warnings are allowed)."""
     result = check_paths(paths, warnings=False)
     if result.program is None:
-        raise RuleCheckError(result.errors)
+        raise RuleCheckError(result.errors, result.sources)
     return result.program

@@ -92,8 +92,9 @@ class Diagnostic:
 class NudgeError(Exception):
     """The base of every error the package raises on purpose; carries its diagnostics."""
 
-    def __init__(self, diagnostics: list[Diagnostic]):
+    def __init__(self, diagnostics: list[Diagnostic], sources: dict[Path, str] | None = None):
         self.diagnostics = diagnostics
+        self.sources = sources or {}  # file text by path, to draw the carets
         first = diagnostics[0] if diagnostics else None
         summary = (
             f"{first.span.path}:{first.span.line}:{first.span.column}: {first.code} {first.message}"

@@ -112,18 +112,3 @@ def _edge(x: np.ndarray, start: float, end: float, *, rising: bool) -> np.ndarra
     if start == end:
         return np.where(x <= end, 1.0, 0.0)
     return (end - x) / (end - start)
-
-
-def hedge(mu: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-    """Apply hedges written left to right, the one nearest the set first."""
-    for name in reversed(names):
-        mu = mu ** HEDGES[name]
-    return mu
-
-
-def t_norm(logic: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.minimum(a, b) if logic == "min_max" else a * b
-
-
-def s_norm(logic: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.maximum(a, b) if logic == "min_max" else a + b - a * b

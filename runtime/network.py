@@ -10,7 +10,7 @@ Onika reconfiguration) by name or from a rule file.
 from __future__ import annotations
 
 import zlib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,10 +63,6 @@ class Network:
             self.scheduler.add(utility.name, utility.period, utility.tick,
                                phase=_phase(utility.name, utility.period))
         self._hand_token(start_shape)
-
-    @classmethod
-    def from_rules(cls, paths: Iterable[str | Path], **kwargs) -> Network:
-        return cls(load_program(paths), **kwargs)
 
     def _event(self, kind: str, fields: dict) -> None:
         if self.events is not None:

@@ -68,13 +68,16 @@ class AgentShell:
     # ---- one tick ---------------------------------------------------------------------------
     def tick(self, t: float) -> None:
         self._decay(t)
-        blackboard_values = self._blackboard_values(t)
         record: ImpulseRecord | None = self.client.get(keys.IMPULSE)
-        if record is not None and record.index != self._seen_impulse:
+        fresh = record is not None and record.index != self._seen_impulse
+        # Blackboard inputs are read only for a new impulse, unless a `rate of` feature must
+        # be followed every tick: most ticks of a perception agent are decay alone.
+        values = self._blackboard_values(t) if fresh or self._rates else {}
+        if fresh:
             self._seen_impulse = record.index
-            features = {**blackboard_values, **record.features}
+            features = {**values, **record.features}
             self._consider(t, record, self.compiled.evaluate_one(features))
-        self.act(t, blackboard_values)
+        self.act(t)
         self.client.set(keys.confidence(self.name), self.confidence)
 
     def _decay(self, t: float) -> None:
@@ -112,7 +115,7 @@ class AgentShell:
         del self._changes[:-ChangeRequests.HISTORY]
         self.client.set(keys.request(self.name), ChangeRequests(self.name, tuple(self._changes)))
 
-    def act(self, t: float, values: dict[str, object]) -> None:
+    def act(self, t: float) -> None:
         """What this kind does after the impulse (if any) was taken in."""
 
     def retire(self) -> None:
@@ -138,7 +141,7 @@ class ShapeVoter(AgentShell):
     def bound(self, confidence: float) -> float:
         return max(confidence, self.spec.floor) if self.holds_token() else confidence
 
-    def act(self, t: float, values: dict[str, object]) -> None:
+    def act(self, t: float) -> None:
         runner: RunnerUp | None = self.client.get(keys.RUNNER_UP)
         if self.holds_token():
             self.confidence = max(self.confidence, self.spec.floor)
@@ -179,7 +182,7 @@ class ShapeVoter(AgentShell):
 
 
 class ParameterAgent(AgentShell):
-    def act(self, t: float, values: dict[str, object]) -> None:
+    def act(self, t: float) -> None:
         threshold, step = self.spec.threshold, self.spec.step
         if self.confidence >= threshold:
             self.request(self.spec.parameter, step, reflex=False)
