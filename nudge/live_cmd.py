@@ -212,8 +212,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _session(args, network, backend, log, recorder) -> int:
-    from dataclasses import asdict
-
     import mujoco.viewer
 
     drag = ViewerForce(backend, stiffness=args.drag_stiffness, mode=args.drag)
@@ -252,7 +250,7 @@ def _session(args, network, backend, log, recorder) -> int:
         thread.join(timeout=5.0)
     final = network.carttraj.traj
     log("end", {"t": sim_t, "shape": final.family,
-                "params": {k: round(v, 6) for k, v in asdict(final.params).items()}})
+                "params": {k: round(v, 6) for k, v in final.params.items()}})
     print(f"stopped at {sim_t:.2f} s: {final.family}, {len(log.of_kind('impulse'))} "
           "impulses detected", flush=True)
     if args.out is not None:

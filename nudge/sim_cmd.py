@@ -42,6 +42,9 @@ def run(args: argparse.Namespace) -> int:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
         return 1
+    except ScriptError as error:
+        print(f"nudge sim: {args.script}: {error}", file=sys.stderr)
+        return 1
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 2

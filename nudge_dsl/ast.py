@@ -57,10 +57,71 @@ class SetDecl:
     span: Span
 
 
+# ---- expressions (family coordinates, computed features) ---------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Ref:
+    """A parameter named in an expression."""
+
+    name: Name
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Call:
+    function: Name
+    args: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Unary:
+    operand: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Binary:
+    op: str  # + - * /
+    left: Expr
+    right: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Geometry:
+    """A geometric primitive of a computed feature, read on a family drawn with the current
+    parameters (`target` None means the path being traced now)."""
+
+    primitive: str  # distance_corner, distance_segment, distance_path, angle_segment, ...
+    span: Span
+    target: Name | None = None
+    segment: Name | None = None  # with distance_segment and angle_segment
+    feature: Name | None = None  # with against_previous
+
+
+Expr = Quantity | Ref | Call | Unary | Binary | Geometry
+
+
+def walk_expr(expr: Expr):
+    """Every node of an expression, parents first."""
+    yield expr
+    if isinstance(expr, Call):
+        for arg in expr.args:
+            yield from walk_expr(arg)
+    elif isinstance(expr, Unary):
+        yield from walk_expr(expr.operand)
+    elif isinstance(expr, Binary):
+        yield from walk_expr(expr.left)
+        yield from walk_expr(expr.right)
+
+
 @dataclass(frozen=True, slots=True)
 class FeatureDecl:
     """A named input. Numeric features have a domain and fuzzy sets; categorical ones a list
-    of values, each of which is also its own crisp set."""
+    of values, each of which is also its own crisp set. A feature with a `definition` is
+    computed from the families' geometry instead of being published by preprocessing."""
 
     name: Name
     doc: str | None
@@ -70,6 +131,7 @@ class FeatureDecl:
     rate_of: Name | None = None
     sets: tuple[SetDecl, ...] = ()
     values: tuple[Name, ...] = ()
+    definition: Expr | None = None
 
     @property
     def categorical(self) -> bool:
@@ -83,6 +145,65 @@ class ParameterDecl:
     name: Name
     doc: str | None
     domain: tuple[Quantity, Quantity]
+    span: Span
+    default: Quantity | None = None
+
+
+# ---- families ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class VertexDecl:
+    corner: bool  # `corner` (the operator sees a corner) or `point`
+    name: Name
+    x: Expr
+    z: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentDecl:
+    name: Name
+    start: Name
+    end: Name
+    span: Span
+    around: tuple[Expr, Expr] | None = None  # an arc about this centre
+
+
+@dataclass(frozen=True, slots=True)
+class LimitDecl:
+    parameter: Name
+    side: str  # "most" or "least"
+    bound: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class FamilySetting:
+    key: Name
+    value: Quantity | str | tuple[Name, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class FamilyDecl:
+    name: Name
+    doc: str | None
+    flags: tuple[Name, ...]  # `closed` / `open`
+    settings: tuple[FamilySetting, ...]
+    vertices: tuple[VertexDecl, ...]
+    segments: tuple[SegmentDecl, ...]
+    limits: tuple[LimitDecl, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class WorkspaceDecl:
+    """The part of the path plane every family must stay inside, as an x and a z range."""
+
+    doc: str | None
+    x: tuple[Quantity, Quantity]
+    z: tuple[Quantity, Quantity]
     span: Span
 
 
@@ -173,7 +294,7 @@ class AgentDecl:
     span: Span
 
 
-Item = Use | Logic | FeatureDecl | ParameterDecl | AgentDecl
+Item = Use | Logic | FeatureDecl | ParameterDecl | AgentDecl | FamilyDecl | WorkspaceDecl
 
 
 @dataclass(frozen=True, slots=True)

@@ -73,6 +73,8 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
             ctx.error("E113", f"{kind_word} agent '{decl.name.text}' needs '{key}: ...' "
                       f"({meaning})", decl.name.span)
     values = {key: _setting(ctx, decl, setting) for key, setting in given.items()}
+    if decl.kind == "shape":
+        _votes_for(ctx, decl, given.get("votes_for"))
     parameter = ctx.program.parameters.get(values.get("parameter") or "")
     if "step" in given:
         values["step"] = _step(ctx, decl, given["step"], parameter)
@@ -99,6 +101,26 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
             decl.name.text if decl.kind == "sensor" else None),
         reflex_level=values.get("reflex_level") or 0.5,
     )
+
+
+def _votes_for(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting | None) -> None:
+    """A shape agent votes for a declared family: its `votes_for`, else its own name."""
+    from .check_families import family_visible, unknown_family
+
+    name = setting.value if setting is not None else decl.name
+    if not isinstance(name, ast.Name):
+        return  # reported as a malformed setting
+    if name.text in ctx.program.families and family_visible(ctx, name.text, name.span):
+        return
+    if name.text in ctx.family_origin and name.text not in ctx.program.families:
+        return  # the family has errors of its own, reported at its declaration
+    if setting is None and name.text not in ctx.program.families:
+        ctx.error("E101", f"shape agent '{name.text}' votes for the family of its own name, "
+                  f"and there is none{suggest(name.text, ctx.program.families)}; declare "
+                  "'family "
+                  f"{name.text}' or say 'votes_for: <family>'", name.span)
+        return
+    unknown_family(ctx, name)
 
 
 def _step(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting, parameter) -> float | None:

@@ -27,6 +27,7 @@ class Context:
         self.diagnostics: list[Diagnostic] = list(loaded.diagnostics)
         self.program = Program(files=tuple(loaded.files))
         self.origin: dict[str, Path] = {}  # definition name -> resolved file it lives in
+        self.family_origin: dict[str, Path] = {}  # families have a namespace of their own
 
     def error(self, code: str, message: str, span: ast.Span) -> None:
         self.diagnostics.append(Diagnostic(code, message, span))
@@ -74,6 +75,7 @@ def suggest(word: str, choices) -> str:
 def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
     """Check loaded files; the program is returned only when there is no error."""
     from .check_agents import check_agents
+    from .check_families import check_families
 
     ctx = Context(loaded)
     seen: dict[str, tuple[str, ast.Span]] = {}  # features and parameters: blackboard names
@@ -94,6 +96,7 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
                               f"{', '.join(LOGICS)}", item.name.span)
     _rates(ctx)
     _keywords(ctx)
+    check_families(ctx)
     check_agents(ctx)
     ctx.diagnostics.sort(key=Diagnostic.sort_key)
     errors = [d for d in ctx.diagnostics if d.code.startswith("E")]
@@ -236,8 +239,15 @@ def _parameter(ctx: Context, decl: ast.ParameterDecl) -> None:
     checked = _domain(ctx, decl.domain, f"parameter '{decl.name.text}'")
     if checked is not None:
         dimension, bounds = checked
+        default = None
+        if decl.default is not None:
+            default = ctx.si(decl.default, dimension, f"the default of '{decl.name.text}'")
+            if default is not None and not bounds[0] <= default <= bounds[1]:
+                ctx.error("E105", f"the default of '{decl.name.text}' lies outside its range",
+                          decl.default.span)
+                default = None
         ctx.program.parameters[decl.name.text] = Parameter(
-            decl.name.text, decl.doc, dimension, decl.domain[0].unit, bounds, decl)
+            decl.name.text, decl.doc, dimension, decl.domain[0].unit, bounds, decl, default)
 
 
 def _rates(ctx: Context) -> None:

@@ -39,6 +39,12 @@ CODES: dict[str, str] = {
     "E114": "bad domain, membership shape, step or scale",
     "E115": "action not allowed for this rule or agent",
     "E116": "a keyword used as a name that conditions could never refer to",
+    "E117": "an expression or segment that cannot mean anything where it stands",
+    "E118": "a family that cannot be drawn: too few vertices, a piece of no length, no area, "
+            "or an arc no ellipse draws",
+    "E119": "a family that crosses itself",
+    "E120": "a closed family that runs clockwise",
+    "E121": "a family that leaves the workspace",
     "W201": "part of a feature's domain is covered by no set",
     "W202": "rule can never fire",
     "W203": "unused set",

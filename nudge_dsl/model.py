@@ -7,9 +7,11 @@ the compiler, the runtime and the explanations read only this. Each object keeps
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from . import ast
+from .families import Family
 from .fuzzy import Membership
 from .units import Dimension
 
@@ -33,6 +35,14 @@ class Feature:
     sets: dict[str, FuzzySet]
     values: tuple[str, ...]
     decl: ast.FeatureDecl
+    # computed features: the compiled definition `f(params, geometry)`, and for
+    # `X against previous` the feature X whose previous value it compares
+    definition: Callable | None = None
+    previous_of: str | None = None
+
+    @property
+    def computed(self) -> bool:
+        return self.definition is not None
 
     @property
     def categorical(self) -> bool:
@@ -53,6 +63,21 @@ class Parameter:
     unit: str | None
     bounds: tuple[float, float]
     decl: ast.ParameterDecl
+    default: float | None = None
+
+    @property
+    def default_value(self) -> float:
+        """The declared default, else the middle of the range."""
+        return self.default if self.default is not None else sum(self.bounds) / 2
+
+
+@dataclass(frozen=True, slots=True)
+class Workspace:
+    """Where in the path plane (relative to the path's centre) every family must stay [m]."""
+
+    x: tuple[float, float]
+    z: tuple[float, float]
+    decl: ast.WorkspaceDecl
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,4 +149,6 @@ class Program:
     features: dict[str, Feature] = field(default_factory=dict)
     parameters: dict[str, Parameter] = field(default_factory=dict)
     agents: dict[str, Agent] = field(default_factory=dict)
+    families: dict[str, Family] = field(default_factory=dict)
+    workspace: Workspace | None = None
     files: tuple[ast.RuleFile, ...] = ()

@@ -44,6 +44,17 @@ _WORDS: dict[str, str] = {
     "COMMA": "','",
     "COLON": "':'",
     "EQUAL": "'='",
+    "CLOSED": "'closed'",
+    "OPEN": "'open'",
+    "CORNER": "'corner'",
+    "POINT": "'point'",
+    "PATH": "'path'",
+    "LIMIT_SIDE": "'most' or 'least'",
+    "PLUS": "'+'",
+    "MINUS": "'-'",
+    "STAR": "'*'",
+    "SLASH": "'/'",
+    "DOT": "'.'",
     "$END": "the end of the file",
 }
 
@@ -51,7 +62,9 @@ KEYWORDS = frozenset({
     "use", "logic", "feature", "rate", "of", "in", "one", "parameter", "shape", "signed",
     "sensor", "agent", "rule", "reflex", "when", "then", "excite", "inhibit", "dampen",
     "level", "change", "by", "per", "at", "most", "is", "not", "very", "somewhat", "and",
-    "or", "weight", "circular",
+    "or", "weight", "circular", "family", "closed", "open", "corner", "point", "segment",
+    "around", "limit", "least", "workspace", "default", "distance", "to", "angle", "from",
+    "normal", "length", "nearest", "against", "previous", "path",
 })
 
 
@@ -244,12 +257,124 @@ class _ToAst(Transformer):
         return {"values": tuple(self._name(t) for t in children if t is not None)}
 
     def feature_decl(self, meta, children):
-        name, doc, spec = children
-        return ast.FeatureDecl(self._name(name), self._doc(doc), _span(self.path, meta), **spec)
+        name, doc, definition, spec = children
+        return ast.FeatureDecl(self._name(name), self._doc(doc), _span(self.path, meta),
+                               definition=definition, **(spec or {}))
+
+    def definition(self, meta, children):
+        return children[0]
 
     def parameter_decl(self, meta, children):
-        name, doc, domain = children
-        return ast.ParameterDecl(self._name(name), self._doc(doc), domain, _span(self.path, meta))
+        name, doc, domain, default = children
+        return ast.ParameterDecl(self._name(name), self._doc(doc), domain, _span(self.path, meta),
+                                 default=default)
+
+    # ---- families -------------------------------------------------------------------------
+    def family_decl(self, meta, children):
+        name, doc, *body = children
+        pick = lambda kind: tuple(b for b in body if isinstance(b, kind))  # noqa: E731
+        return ast.FamilyDecl(
+            self._name(name), self._doc(doc), tuple(b for b in body if isinstance(b, ast.Name)),
+            pick(ast.FamilySetting), pick(ast.VertexDecl), pick(ast.SegmentDecl),
+            pick(ast.LimitDecl), _span(self.path, meta))
+
+    def family_flag(self, meta, children):
+        return self._name(children[0])
+
+    def family_setting(self, meta, children):
+        key, value = children
+        if isinstance(value, Token) and value.type == "STRING":
+            value = str(value)[1:-1]
+        return ast.FamilySetting(self._name(key), value, _span(self.path, meta))
+
+    def name_list(self, meta, children):
+        return tuple(self._name(t) for t in children)
+
+    def vertex_decl(self, meta, children):
+        kind, name, (x, z) = children
+        return ast.VertexDecl(str(kind) == "corner", self._name(name), x, z,
+                              _span(self.path, meta))
+
+    def point(self, meta, children):
+        return (children[0], children[1])
+
+    def segment_decl(self, meta, children):
+        name, start, end, around = children
+        return ast.SegmentDecl(self._name(name), self._name(start), self._name(end),
+                               _span(self.path, meta), around=around)
+
+    def limit_decl(self, meta, children):
+        parameter, side, bound = children
+        return ast.LimitDecl(self._name(parameter), str(side), bound, _span(self.path, meta))
+
+    def workspace_decl(self, meta, children):
+        doc, x, z = children
+        return ast.WorkspaceDecl(self._doc(doc), x, z, _span(self.path, meta))
+
+    # ---- expressions ----------------------------------------------------------------------
+    def ref(self, meta, children):
+        return ast.Ref(self._name(children[0]), _span(self.path, meta))
+
+    def call(self, meta, children):
+        function, *args = children
+        return ast.Call(self._name(function), tuple(args), _span(self.path, meta))
+
+    def neg(self, meta, children):
+        return ast.Unary(children[0], _span(self.path, meta))
+
+    def _binary(self, op: str, meta, children):
+        return ast.Binary(op, children[0], children[1], _span(self.path, meta))
+
+    def add(self, meta, children):
+        return self._binary("+", meta, children)
+
+    def sub(self, meta, children):
+        return self._binary("-", meta, children)
+
+    def mul(self, meta, children):
+        return self._binary("*", meta, children)
+
+    def div(self, meta, children):
+        return self._binary("/", meta, children)
+
+    def target(self, meta, children):
+        token = children[0]
+        return None if token.type == "PATH" else self._name(token)
+
+    def segment_ref(self, meta, children):
+        return (self._name(children[0]), self._name(children[1]))
+
+    def _geometry(self, primitive: str, meta, **fields):
+        return ast.Geometry(primitive, _span(self.path, meta), **fields)
+
+    def distance_corner(self, meta, children):
+        return self._geometry("distance_corner", meta, target=children[-1])
+
+    def distance_segment(self, meta, children):
+        family, segment = children[0]
+        return self._geometry("distance_segment", meta, target=family, segment=segment)
+
+    def distance_path(self, meta, children):
+        return self._geometry("distance_path", meta, target=children[0])
+
+    def angle_segment(self, meta, children):
+        family, segment = children[0]
+        return self._geometry("angle_segment", meta, target=family, segment=segment)
+
+    def angle_normal(self, meta, children):
+        return self._geometry("angle_normal", meta, target=children[0])
+
+    def length_nearest(self, meta, children):
+        return self._geometry("length_nearest", meta, target=children[0])
+
+    def nearest_corner(self, meta, children):
+        return self._geometry("nearest_corner", meta, target=children[-1])
+
+    def nearest_segment(self, meta, children):
+        return self._geometry("nearest_segment", meta, target=children[0])
+
+    def against_previous(self, meta, children):
+        return self._geometry("against_previous", meta, feature=self._name(children[0]))
 
     def shape_kind(self, meta, children):
         return "shape"

@@ -26,7 +26,7 @@ import numpy as np
 
 from .lap_point import LapPoint
 from .laps import Lap, LapLimits
-from .paths import BOUNDS, ParamBounds, Path, PathParams, clamp_params, get_family
+from .paths import FamilyCatalog, PathParams, shipped_catalog
 
 __all__ = ["CartTraj", "PathChange", "ISO_REDUCED_SPEED", "PERIOD_BOUNDS"]
 
@@ -119,13 +119,14 @@ class CartTraj:
     transition (finished transitions are forgotten).
     """
 
-    def __init__(self, family: str = "rectangle", *, width: float = 0.20,
-                 height: float = 0.15, thickness: float = 0.04, period: float = 8.0,
-                 t0: float = 0.0, center: object = (0.0, 0.0),
+    def __init__(self, family: str, *, catalog: FamilyCatalog | None = None,
+                 period: float = 8.0, t0: float = 0.0, center: object = (0.0, 0.0),
                  speed_limit: float = ISO_REDUCED_SPEED, lap_speed_max: float = 0.20,
                  accel_limit: float = 5.0, lap_accel_max: float = 4.0,
                  corner_radius: float = 0.01, ramp_time: float = 0.3,
-                 bounds: ParamBounds = BOUNDS) -> None:
+                 **params: float) -> None:
+        """`params`: parameter values by name (the catalogue's defaults for the rest);
+        `catalog`: the families to draw from (default: the shipped rule files')."""
         if not 0.0 < speed_limit <= ISO_REDUCED_SPEED:
             raise ValueError(f"speed_limit must be in (0, {ISO_REDUCED_SPEED}] m/s, "
                              f"got {speed_limit}")
@@ -137,9 +138,9 @@ class CartTraj:
                              f"{lap_accel_max} and {accel_limit}")
         self.speed_limit, self.accel_limit = speed_limit, accel_limit
         self.limits = LapLimits(lap_speed_max, lap_accel_max, corner_radius, ramp_time)
-        self.bounds = bounds
+        self.catalog = catalog if catalog is not None else shipped_catalog()
         self.center = np.array(center, dtype=float).reshape(2)
-        lap, change = self._make_lap(t0, family, width, height, thickness, period)
+        lap, change = self._make_lap(t0, family, params, period)
         self._motion: _LapMotion | _Blend = _LapMotion(lap, t0)
         self._lap = lap
         self.last_change = change
@@ -161,6 +162,11 @@ class CartTraj:
     @property
     def params(self) -> PathParams:
         return self._lap.path.params
+
+    @property
+    def uses(self) -> tuple[str, ...]:
+        """The parameters the current family is drawn from."""
+        return self.catalog.get(self.family).uses
 
     @property
     def period(self) -> float:
@@ -191,29 +197,25 @@ class CartTraj:
         return self._motion.state(np.asarray(ts, dtype=float))
 
     # --- changes ---------------------------------------------------------------------
-    def _make_lap(self, t: float, family: str, width: float, height: float,
-                  thickness: float, period: float) -> tuple[Lap, PathChange]:
-        fam = get_family(family)
-        params, clamped = clamp_params(width, height, thickness, self.bounds)
+    def _make_lap(self, t: float, family: str, values, period: float
+                  ) -> tuple[Lap, PathChange]:
+        fam = self.catalog.get(family)
+        params, clamped = self.catalog.clamp(fam.name, values)
         period_used = float(np.clip(period, *PERIOD_BOUNDS))
         if period_used != period:
             clamped["period"] = (float(period), period_used)
-        lap = Lap(Path.from_family(fam.name, params, center=self.center), period_used,
+        lap = Lap(self.catalog.path(fam.name, params, center=self.center), period_used,
                   self.limits)
         change = PathChange(t, fam.name, params, period_used, lap.period, lap.speed,
                             lap.slowed, clamped)
         return lap, change
 
-    def set_path(self, t: float, *, family: str | None = None, width: float | None = None,
-                 height: float | None = None, thickness: float | None = None,
-                 period: float | None = None) -> PathChange:
-        """Move onto a new family and/or parameters from time t; None keeps the current."""
-        p = self.params
+    def set_path(self, t: float, *, family: str | None = None, period: float | None = None,
+                 **params: float | None) -> PathChange:
+        """Move onto a new family and/or parameter values from time t; None keeps the current."""
+        values = {**dict(self.params), **{k: v for k, v in params.items() if v is not None}}
         lap, change = self._make_lap(
-            t, family if family is not None else self.family,
-            width if width is not None else p.width,
-            height if height is not None else p.height,
-            thickness if thickness is not None else p.thickness,
+            t, family if family is not None else self.family, values,
             period if period is not None else self._lap.period_requested)
         if (change.family, change.params, change.period_requested) == (
                 self.family, self.params, self._lap.period_requested):

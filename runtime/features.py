@@ -1,80 +1,67 @@
 """The impulse features the fuzzy rule files name (table in `nudge.runtime.preprocessing`).
 
-`FEATURE_NAMES` are the fifteen features of the preprocessing contract; `EXTRA_FEATURE_NAMES`
-are four more that the shipped rules (rules/features.nudge) also read, derived from the same
-inputs: `force_axis`, `velocity_skew`, `axis_angle`, `normal_angle`.
-
-Pure functions of the application point, the mean force, the direction of travel, the
-current `Path` and the previous impulse, so that they can be tested without a detector.
-The "would-be" features (box corners, hypotenuse, side) use the rectangle (+-w/2, +-h/2)
-of the current parameters whatever the current family: shape agents reason about the
-corners a shape would have, not only the ones it has.
+Two kinds. `FEATURE_NAMES` are the preprocessing contract: properties of the force, the
+direction of travel and the current path that need no family's names (`velocity_angle`,
+`side_kind`, ...), computed here. Every other geometric feature is declared in the rule
+files with a definition (`feature side = nearest segment of rectangle`), and
+`GeometricFeatures` evaluates those definitions on the families drawn with the current
+parameters about the current path's centre. Pure functions of the application point, the
+mean force, the direction of travel, the current `Path` and the previous impulse.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .geometry import Segment, line_angle_deg, signed_angle_deg
+from nudge.dsl import Feature, Program
+from nudge.dsl.units import ANGLE
+
+from .geometry import line_angle_deg, signed_angle_deg
 
 if TYPE_CHECKING:
     from .impulses import Impulse
-    from .paths import Path
+    from .paths import FamilyCatalog, Path
 
 __all__ = [
-    "AXIS_CHANGES",
-    "EXTRA_FEATURE_NAMES",
-    "FEATURE_NAMES",
-    "CENTER_RADIUS",
-    "NO_PREVIOUS_S",
-    "QUADRANTS",
-    "SIDES",
-    "SIDE_KINDS",
-    "SIDE_RELATIONS",
     "ANGLE_FEATURE_NAMES",
+    "FEATURE_NAMES",
+    "GeometricFeatures",
+    "NO_PREVIOUS_S",
     "compute_features",
-    "in_si",
     "force_axis",
-    "side_relation",
+    "in_si",
+    "shipped_geometry",
 ]
 
 FEATURE_NAMES = (
-    "velocity_angle", "radial_angle", "vertical_angle", "magnitude", "duration",
-    "corner_distance", "box_corner_distance", "hypotenuse_distance", "hypotenuse_angle",
-    "quadrant", "side", "side_kind", "previous_side", "axis_change", "since_previous",
+    "velocity_angle", "radial_angle", "vertical_angle", "magnitude", "duration", "side_kind",
+    "axis_change", "since_previous", "force_axis", "velocity_skew", "axis_angle",
 )
-EXTRA_FEATURE_NAMES = ("force_axis", "velocity_skew", "axis_angle", "normal_angle")
 # Computed in degrees for people and tests; `in_si` gives the rule files their SI radians.
-ANGLE_FEATURE_NAMES = ("velocity_angle", "radial_angle", "vertical_angle", "hypotenuse_angle",
-                       "velocity_skew", "axis_angle", "normal_angle")
-QUADRANTS = ("upper_left", "upper_right", "lower_left", "lower_right")
-SIDES = ("top", "bottom", "left", "right")
-SIDE_KINDS = ("horizontal", "vertical", "diagonal")
-SIDE_RELATIONS = ("none", "same", "opposite", "adjacent")
-AXIS_CHANGES = ("none", "same", "alternate")
+ANGLE_FEATURE_NAMES = ("velocity_angle", "radial_angle", "vertical_angle", "velocity_skew",
+                       "axis_angle")
 NO_PREVIOUS_S = 1e3  # [s] since_previous when there is no previous impulse
-CENTER_RADIUS = 0.1  # share of min(w, h) within which radial_angle uses the path normal
-_OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
+CENTER_RADIUS = 0.1  # share of the path's size within which radial_angle uses the normal
 _UP = np.array([0.0, 1.0])
 
 
-def _box(path: Path) -> tuple[np.ndarray, dict[str, Segment], Segment, float]:
-    """Would-be rectangle corners, its sides, the would-be hypotenuse, and min(w, h)."""
-    c, w, h = path.center, path.params.width / 2, path.params.height / 2
-    ll, lr, ur, ul = (c + np.array(v) for v in ((-w, -h), (w, -h), (w, h), (-w, h)))
-    sides = {"top": Segment(ur, ul), "bottom": Segment(ll, lr), "left": Segment(ul, ll),
-             "right": Segment(lr, ur)}
-    return np.array([ll, lr, ur, ul]), sides, Segment(ul, lr), 2 * min(w, h)
+def in_si(features: dict[str, float | str], angles: tuple[str, ...] | None = None
+          ) -> dict[str, float | str]:
+    """The same features with angles in radians, as every rule file and evaluator expects.
 
-
-def in_si(features: dict[str, float | str]) -> dict[str, float | str]:
-    """The same features with angles in radians, as every rule file and evaluator expects."""
+    `angles`: which features are angles (default: the contract's and the shipped rule
+    files' computed ones)."""
+    if angles is None:
+        angles = ANGLE_FEATURE_NAMES + shipped_geometry().angles
     out = dict(features)
-    for name in ANGLE_FEATURE_NAMES:
-        if name in out:
-            out[name] = float(np.radians(out[name]))
+    for name in angles:
+        value = out.get(name)
+        if isinstance(value, float):
+            out[name] = float(np.radians(value))
     return out
 
 
@@ -89,60 +76,153 @@ def _skew_deg(angle: float) -> float:
     return min(r, 90.0 - r)
 
 
-def side_relation(side: str, previous: str | None) -> str:
-    """"none", "same", "opposite" or "adjacent" relation of two rectangle sides."""
-    if previous is None:
-        return "none"
-    if side == previous:
-        return "same"
-    return "opposite" if _OPPOSITE[side] == previous else "adjacent"
+class GeometricFeatures:
+    """Evaluates a program's computed features (`feature x = ...`) for one impulse.
+
+    Families are drawn with the current path's parameters about its centre (cached by the
+    catalogue). Angles come out in degrees, like the contract's. A definition that cannot be
+    evaluated here (a division by zero, say) gives a missing value, which fires no rule.
+    """
+
+    def __init__(self, features: Mapping[str, Feature], catalog: FamilyCatalog) -> None:
+        self.catalog = catalog
+        computed = [f for f in features.values() if f.definition is not None]
+        # `X against previous` reads X's value for this impulse: those come last
+        computed.sort(key=lambda f: f.previous_of is not None)
+        self.features = {f.name: f for f in computed}
+        self.angles = tuple(n for n, f in self.features.items() if f.dimension == ANGLE)
+        # the family whose corner or segment names X's value is one of
+        self._family_of = {f.previous_of: self.features[f.previous_of].decl.definition
+                           .target.text for f in computed if f.previous_of is not None}
+
+    @classmethod
+    def from_program(cls, program: Program) -> GeometricFeatures:
+        from .paths import FamilyCatalog
+
+        return cls(program.features, FamilyCatalog(program))
+
+    def compute(self, point: np.ndarray, force: np.ndarray, path: Path,
+                previous: Mapping[str, float | str] | None) -> dict[str, float | str | None]:
+        values: dict[str, float | str | None] = {}
+        drawn: dict[str | None, Path] = {None: path}
+
+        def family_path(name: str | None) -> Path:
+            if name not in drawn:
+                drawn[name] = self.catalog.path(name, path.params, center=path.center)
+            return drawn[name]
+
+        def geometry(key: tuple) -> float | str:
+            primitive, target, segment, feature = key
+            if primitive == "against_previous":
+                return self._relation(feature, values.get(feature), previous,
+                                      family_path(self._family_of[feature]))
+            on = family_path(target)
+            if primitive == "distance_corner":
+                return on.corner_distance(point)
+            if primitive == "distance_path":
+                return on.distance(point)
+            if primitive == "length_nearest":
+                return on.nearest_piece(point).length
+            if primitive == "angle_normal":
+                return signed_angle_deg(on.outward_normal(point), force)
+            if primitive == "nearest_corner":
+                return on.corner_names[on.nearest_corner(point)]
+            if primitive == "nearest_segment":
+                return on.nearest_named_piece(point).name
+            piece = next(p for p in on.pieces if p.name == segment)
+            distance, edge = on.piece_distance(piece, point)
+            if primitive == "distance_segment":
+                return distance
+            return line_angle_deg(edge.direction, force)  # angle_segment
+
+        for name, feature in self.features.items():
+            try:
+                value = feature.definition(path.params, geometry)
+            except (ArithmeticError, ValueError, KeyError):
+                value = None
+            if isinstance(value, float) and not math.isfinite(value):
+                # a distance to nothing (a family without corners): as far as the domain goes
+                value = feature.domain[1] if value > 0 and feature.domain else None
+            values[name] = value
+        return values
+
+    @staticmethod
+    def _relation(feature: str, now, previous, on: Path) -> str:
+        """none, same, opposite (antiparallel segments, or corners across the centre),
+        adjacent (segments that share a vertex, consecutive corners) or apart."""
+        before = previous.get(feature) if previous is not None else None
+        if not isinstance(before, str) or not isinstance(now, str):
+            return "none"
+        if before == now:
+            return "same"
+        if now in on.corner_names and before in on.corner_names:
+            a, b = on.corner_names.index(now), on.corner_names.index(before)
+            pa, pb = on.corners[a] - on.center, on.corners[b] - on.center
+            if np.allclose(pa, -pb, atol=1e-9):
+                return "opposite"
+            k = len(on.corner_names)
+            return "adjacent" if (a - b) % k in (1, k - 1) else "apart"
+        names = [p.name for p in on.pieces]
+        if now not in names or before not in names:
+            return "none"
+        a, b = on.pieces[names.index(now)], on.pieces[names.index(before)]
+        da = on.segments[a.first].direction
+        db = on.segments[b.first].direction
+        if not (a.arc or b.arc) and float(np.dot(da, db)) < -1 + 1e-9:
+            return "opposite"
+        n = len(on.pieces)
+        touching = abs(names.index(now) - names.index(before)) in (1, n - 1 if on.closed else 1)
+        return "adjacent" if touching else "apart"
+
+
+_SHIPPED: list[GeometricFeatures] = []
+
+
+def shipped_geometry() -> GeometricFeatures:
+    """The computed features of the shipped rule files."""
+    if not _SHIPPED:
+        from .paths import shipped_catalog
+
+        catalog = shipped_catalog()
+        _SHIPPED.append(GeometricFeatures(catalog.program.features, catalog))
+    return _SHIPPED[0]
 
 
 def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray,
                      path: Path, *, duration: float, t_start: float,
-                     previous: Impulse | None) -> dict[str, float | str]:
-    """FEATURE_NAMES and EXTRA_FEATURE_NAMES for one impulse.
+                     previous: Impulse | None,
+                     geometric: GeometricFeatures | None = None) -> dict[str, float | str]:
+    """FEATURE_NAMES and the rule files' computed features for one impulse.
 
-    `previous` is None when there is no previous impulse within the memory window.
+    `previous` is None when there is no previous impulse within the memory window;
+    `geometric` defaults to the shipped rule files' computed features.
     """
-    corners, sides, hyp, scale = _box(path)
     rel = point - path.center
-    # near the centre (the middle of the triangle's hypotenuse) point - centre has no stable
-    # direction; the path's own outward normal stands in for it there
-    near_center = np.hypot(*rel) < CENTER_RADIUS * scale
+    # near the centre (the middle of the triangle's hypotenuse, say) point - centre has no
+    # stable direction; the path's own outward normal stands in for it there
+    near_center = np.hypot(*rel) < CENTER_RADIUS * path.scale
     outward = path.outward_normal(point) if near_center else rel
-    quadrant = ("upper" if rel[1] >= 0 else "lower") + "_" + ("right" if rel[0] >= 0
-                                                              else "left")
-    side = min(SIDES, key=lambda name: sides[name].distance(point))
-    prev_side = previous.features["side"] if previous is not None else None
     if previous is None:
         axis_change = "none"
     else:
         same = force_axis(force) == force_axis(previous.mean_force)
         axis_change = "same" if same else "alternate"
     velocity_angle = signed_angle_deg(direction, force)
-    return {
+    features: dict[str, float | str] = {
         "velocity_angle": velocity_angle,
         "radial_angle": signed_angle_deg(outward, force),
         "vertical_angle": signed_angle_deg(_UP, force),
         "magnitude": float(np.hypot(*force)),
         "duration": float(duration),
-        # over the shorter of min(w, h) and the segment's own length: the cross's short arm
-        # edges have a middle too, not only corners
-        "corner_distance": path.corner_distance(point) / min(
-            scale, path.nearest_segment(point).length),
-        "box_corner_distance": float(np.min(np.linalg.norm(corners - point, axis=1))) / scale,
-        "hypotenuse_distance": hyp.distance(point) / scale,
-        "hypotenuse_angle": line_angle_deg(hyp.direction, force),
-        "quadrant": quadrant,
-        "side": side,
         "side_kind": path.segment_kind(point).value,
-        "previous_side": side_relation(side, prev_side if isinstance(prev_side, str) else None),
         "axis_change": axis_change,
         "since_previous": (t_start - previous.t_end) if previous is not None else NO_PREVIOUS_S,
-        # the extras read by the shipped rules
         "force_axis": force_axis(force),
         "velocity_skew": _skew_deg(velocity_angle),
         "axis_angle": _skew_deg(signed_angle_deg(_UP, force)),
-        "normal_angle": signed_angle_deg(path.outward_normal(point), force),
     }
+    geometric = geometric if geometric is not None else shipped_geometry()
+    computed = geometric.compute(point, force, path,
+                                 previous.features if previous is not None else None)
+    features.update(computed)  # type: ignore[arg-type]
+    return features

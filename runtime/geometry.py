@@ -34,6 +34,7 @@ class SegmentKind(StrEnum):
     HORIZONTAL = "horizontal"
     VERTICAL = "vertical"
     DIAGONAL = "diagonal"
+    CURVED = "curved"  # a piece drawn as an arc
 
 
 def as_point(value: object) -> np.ndarray:
@@ -51,9 +52,9 @@ def wrap_deg(angle: float) -> float:
 
 def signed_angle_deg(reference: np.ndarray, vector: np.ndarray) -> float:
     """Counter-clockwise angle from `reference` to `vector`, in degrees in [-180, 180)."""
-    cross = reference[0] * vector[1] - reference[1] * vector[0]
+    perp = reference[0] * vector[1] - reference[1] * vector[0]
     dot = reference[0] * vector[0] + reference[1] * vector[1]
-    return wrap_deg(math.degrees(math.atan2(cross, dot)))
+    return wrap_deg(math.degrees(math.atan2(perp, dot)))
 
 
 def line_angle_deg(a: np.ndarray, b: np.ndarray) -> float:

@@ -12,6 +12,7 @@ RUNNER_UP_CONFIDENCE = "runner_up"  # its confidence alone, as a virtual sensor 
 REQUEST = "request."  # request.<agent>: cumulative parameter changes asked for by an agent
 PARAM = "param."  # param.<name>: the parameter values carttraj is drawing
 PATH = "path"  # the current Path (geometry) for preprocessing's queries
+USES = "path.uses"  # the parameters the current family is drawn from (a tuple of names)
 REFERENCE = "reference"  # (position, velocity, acceleration) from carttraj [m, m/s, m/s^2]
 EE_POSITION = "ee.position"  # measured end effector position in path coordinates [m]
 EE_VELOCITY = "ee.velocity"  # its filtered velocity [m/s]

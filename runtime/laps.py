@@ -2,7 +2,8 @@
 
 A polyline traced at constant speed has a velocity jump at every corner, which a PD
 controller turns into a torque kick. So the lap replaces each corner by a circular fillet
-of `corner_radius` (shrunk where the adjacent segments are short) and keeps the speed
+of `corner_radius` (shrunk where the adjacent segments are short; the joints of a drawn arc
+get the largest fillet that fits, so the arc is traced smoothly) and keeps the speed
 constant along the traced curve; the fillet acceleration v^2/r is held under
 `LapLimits.accel` by slowing the lap. With `corner_radius=0` the lap is the bare polyline
 (speed exactly perimeter/period, velocity jumps at corners). Open paths (pick) go out and
@@ -44,12 +45,15 @@ def _primitives(path: Path, radius: float) -> tuple[dict[str, np.ndarray], float
     r_min = np.inf
     for i in inner:
         a, b = segs[i], segs[(i + 1) % n]
-        cross = a.direction[0] * b.direction[1] - a.direction[1] * b.direction[0]
-        turn = float(np.arctan2(cross, np.dot(a.direction, b.direction)))
+        perp = a.direction[0] * b.direction[1] - a.direction[1] * b.direction[0]
+        turn = float(np.arctan2(perp, np.dot(a.direction, b.direction)))
         if radius <= 0.0 or abs(turn) < 1e-9:
             continue
         half = np.tan(abs(turn) / 2)
-        r = min(radius, FILLET_SHARE * min(a.length, b.length) / half)
+        # a joint inside a drawn curve is rounded as far as it may be: the fillets of
+        # consecutive joints then meet, and trace the curve with its own curvature
+        wanted = np.inf if path.smooth[(i + 1) % n] else radius
+        r = min(wanted, FILLET_SHARE * min(a.length, b.length) / half)
         tangent_len = r * half
         cut[i, 1] = cut[(i + 1) % n, 0] = tangent_len
         sign = np.sign(turn)

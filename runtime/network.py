@@ -19,6 +19,8 @@ from nudge.dsl import CompiledAgent, Program, compile_program, load_program
 from . import keys
 from .blackboard import Blackboard
 from .carttraj import CartTraj
+from .features import GeometricFeatures
+from .preprocessing import ForcePreprocessor
 from .scheduler import Scheduler, Task
 from .shell import AgentShell, make_agent
 from .utility_agents import CartTrajAgent, PreprocessingAgent
@@ -53,6 +55,8 @@ class Network:
         compiled = compile_program(program)
         for name in sorted(compiled.agents):
             self.add_agent(compiled.agents[name])
+        preprocessor = preprocessor if preprocessor is not None else ForcePreprocessor()
+        preprocessor.geometric = GeometricFeatures(program.features, traj.catalog)
         self.carttraj = CartTrajAgent(
             traj, self.board, period=rates.carttraj,
             bounds={name: p.bounds for name, p in program.parameters.items()})

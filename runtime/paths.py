@@ -1,194 +1,180 @@
-"""Trajectory families: a registry of planar polylines and the geometric queries on them.
+"""Paths: a family drawn with parameter values, and the geometric queries on it.
 
-A family is one `Family` entry in `FAMILIES`: a function of the parameters (width w,
-height h, thickness t) giving the polyline of corners, whether it is closed, and how long
-it dwells at its ends. Adding a family is adding one entry with `register_family`; no other
-code looks at family names, it asks the `Path` instead (corners, segments, closest point,
-tangent), which is what carttraj and preprocessing need.
+Families are declared in rule files (`family ... { ... }`, see docs/language.md); this module
+knows none of them. `FamilyCatalog` holds a checked program's families and parameters and
+turns a family name and parameter values into a `Path`: clamped to the declared ranges and
+the family's limits, drawn about a centre, and cached. A `Path` is a polyline (arcs drawn as
+runs of short edges) with the queries that carttraj and preprocessing need: closest point,
+tangents, outward normals, corners, and the declared segment an edge belongs to.
 
-Conventions: the plane is x (to the operator's right) and z (up), in metres, relative to the
-path centre; closed paths run counter-clockwise as the operator sees them and start at their
-first corner. Built-in families (corners listed in travel order, a = t/2):
-
-- rectangle: (-w/2,-h/2) (w/2,-h/2) (w/2,h/2) (-w/2,h/2);
-- triangle: right angle at (-w/2,-h/2), hypotenuse from (-w/2,h/2) to (w/2,-h/2);
-- cross: plus sign in the w x h box with arms of thickness t, twelve corners from (-a,-h/2);
-- pick: open, (-w/2,-h/2) up, across, down to (w/2,-h/2), then back the same way; each end
-  holds a dwell of `dwell_fraction` of the period (pick and place).
+Conventions: the plane is x (to the operator's right) and z (up), in metres; closed paths
+run counter-clockwise as the operator sees them and start at their first vertex.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import math
+from collections.abc import Iterator, Mapping
+from functools import cache
 
 import numpy as np
+
+from nudge.dsl import Program, load_program
+from nudge.dsl.families import Drawing, DrawError, DrawnPiece, Family
 
 from .geometry import Closest, Segment, SegmentKind, as_point
 
 __all__ = [
-    "BOUNDS",
-    "FAMILIES",
-    "Family",
-    "ParamBounds",
+    "FamilyCatalog",
     "Path",
     "PathParams",
+    "RuleRuntimeError",
     "UnknownFamilyError",
-    "clamp_params",
-    "family_names",
-    "get_family",
-    "register_family",
+    "shipped_catalog",
 ]
 
 
 class UnknownFamilyError(KeyError, ValueError):
-    """A family name that is not in the registry; the message lists the valid ones."""
+    """A family name that is not in the catalogue; the message lists the valid ones."""
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else ""
 
 
-@dataclass(frozen=True)
-class PathParams:
-    """The parameters every family is a function of."""
+class RuleRuntimeError(RuntimeError):
+    """Something a rule file declared failed at run time; `span` points at the declaration."""
 
-    width: float = 0.20  # [m] w
-    height: float = 0.15  # [m] h
-    thickness: float = 0.04  # [m] t, used by the cross only
+    def __init__(self, message: str, span=None):
+        super().__init__(message)
+        self.span = span
 
-
-@dataclass(frozen=True)
-class ParamBounds:
-    """Allowed parameter ranges; thickness is further limited to min(w, h)/2."""
-
-    width: tuple[float, float] = (0.10, 0.40)  # [m]
-    height: tuple[float, float] = (0.08, 0.30)  # [m]
-    thickness_min: float = 0.02  # [m]
-    thickness_max_ratio: float = 0.5  # t <= ratio * min(w, h)
+    def render(self) -> str:
+        if self.span is None:
+            return str(self)
+        return f"{self.span.path}:{self.span.line}:{self.span.column}: {self}"
 
 
-BOUNDS = ParamBounds()
+class PathParams(Mapping[str, float]):
+    """Parameter values by name [SI]: immutable, hashable, and readable as attributes."""
 
+    __slots__ = ("_items",)
 
-def clamp_params(
-    width: float, height: float, thickness: float, bounds: ParamBounds = BOUNDS
-) -> tuple[PathParams, dict[str, tuple[float, float]]]:
-    """Parameters clamped into bounds, and {name: (requested, used)} for those that moved."""
-    w = float(np.clip(width, *bounds.width))
-    h = float(np.clip(height, *bounds.height))
-    t = float(np.clip(thickness, bounds.thickness_min, bounds.thickness_max_ratio * min(w, h)))
-    clamped = {
-        name: (float(asked), used)
-        for name, asked, used in (("width", width, w), ("height", height, h),
-                                  ("thickness", thickness, t))
-        if not np.isclose(asked, used, rtol=0.0, atol=1e-12)
-    }
-    return PathParams(w, h, t), clamped
+    def __init__(self, values: Mapping[str, float] | None = None, **more: float) -> None:
+        merged = {**(values or {}), **more}
+        object.__setattr__(self, "_items", tuple(sorted((k, float(v))
+                                                       for k, v in merged.items())))
 
+    def __getitem__(self, name: str) -> float:
+        for key, value in self._items:
+            if key == name:
+                return value
+        raise KeyError(name)
 
-@dataclass(frozen=True)
-class Family:
-    """One trajectory family: how to draw it from the parameters, and how to time it."""
+    def __getattr__(self, name: str) -> float:
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
 
-    name: str
-    corners: Callable[[PathParams], np.ndarray]  # (N, 2) corners in travel order, [m]
-    closed: bool = True
-    dwell_fraction: float = 0.0  # open paths: share of the period held still at each end
+    def __setattr__(self, name, value):
+        raise AttributeError("PathParams is immutable; use replace()")
 
+    def __iter__(self) -> Iterator[str]:
+        return (key for key, _ in self._items)
 
-FAMILIES: dict[str, Family] = {}
+    def __len__(self) -> int:
+        return len(self._items)
 
+    def __hash__(self) -> int:
+        return hash(self._items)
 
-def register_family(family: Family) -> Family:
-    """Add (or replace) a family; returns it so it can be used as a one-liner."""
-    if not family.closed and not 0.0 <= family.dwell_fraction < 0.5:
-        raise ValueError(f"dwell_fraction must be in [0, 0.5), got {family.dwell_fraction}")
-    FAMILIES[family.name] = family
-    return family
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, PathParams):
+            return self._items == other._items
+        return isinstance(other, Mapping) and dict(self) == dict(other)
 
+    def __repr__(self) -> str:
+        return "PathParams(" + ", ".join(f"{k}={v:.4g}" for k, v in self._items) + ")"
 
-def family_names() -> tuple[str, ...]:
-    return tuple(FAMILIES)
-
-
-def get_family(name: str) -> Family:
-    try:
-        return FAMILIES[name]
-    except KeyError:
-        valid = ", ".join(sorted(FAMILIES))
-        raise UnknownFamilyError(f"unknown family {name!r}; valid families: {valid}") from None
-
-
-def _rectangle(p: PathParams) -> np.ndarray:
-    w, h = p.width / 2, p.height / 2
-    return np.array([(-w, -h), (w, -h), (w, h), (-w, h)])
-
-
-def _triangle(p: PathParams) -> np.ndarray:
-    w, h = p.width / 2, p.height / 2
-    return np.array([(-w, -h), (w, -h), (-w, h)])
-
-
-def _cross(p: PathParams) -> np.ndarray:
-    w, h, a = p.width / 2, p.height / 2, p.thickness / 2
-    return np.array([(-a, -h), (a, -h), (a, -a), (w, -a), (w, a), (a, a),
-                     (a, h), (-a, h), (-a, a), (-w, a), (-w, -a), (-a, -a)])
-
-
-def _pick(p: PathParams) -> np.ndarray:
-    w, h = p.width / 2, p.height / 2
-    return np.array([(-w, -h), (-w, h), (w, h), (w, -h)])
-
-
-register_family(Family("rectangle", _rectangle))
-register_family(Family("triangle", _triangle))
-register_family(Family("cross", _cross))
-register_family(Family("pick", _pick, closed=False, dwell_fraction=0.1))
+    def replace(self, **changes: float) -> PathParams:
+        return PathParams({**dict(self), **changes})
 
 
 class Path:
     """A polyline in the path plane with the queries preprocessing and carttraj need.
 
-    `corners` are absolute (centre included). Arc length `s` starts at the first corner and
-    runs in the direction of travel (for an open path, the outbound direction).
+    `vertices` are absolute (centre included); `corners` are the vertices declared as corners.
+    Arc length `s` starts at the first vertex and runs in the direction of travel (for an
+    open path, the outbound direction). `pieces` are the declared segments, each a run of
+    edges; `smooth` marks joints inside a curve, which the lap traces without a corner.
     """
 
-    def __init__(self, corners: np.ndarray, *, closed: bool, family: str = "",
-                 params: PathParams | None = None, center: object = (0.0, 0.0),
-                 dwell_fraction: float = 0.0) -> None:
-        self.corners = np.array(corners, dtype=float).reshape(-1, 2)
-        if len(self.corners) < 2:
-            raise ValueError("a path needs at least two corners")
+    def __init__(self, vertices: np.ndarray, *, closed: bool, family: str = "",
+                 params: Mapping[str, float] | None = None, center: object = (0.0, 0.0),
+                 dwell_fraction: float = 0.0, drawing: Drawing | None = None) -> None:
+        self.vertices = np.array(vertices, dtype=float).reshape(-1, 2)
+        if len(self.vertices) < 2:
+            raise ValueError("a path needs at least two vertices")
         self.closed = closed
         self.family = family
-        self.params = params if params is not None else PathParams()
+        self.params = params if isinstance(params, PathParams) else PathParams(params or {})
         self.center = as_point(center)
         self.dwell_fraction = dwell_fraction
-        ends = np.roll(self.corners, -1, axis=0) if closed else self.corners[1:]
+        n_edges = len(self.vertices) if closed else len(self.vertices) - 1
+        if drawing is None:
+            corner = np.ones(len(self.vertices), dtype=bool)
+            self.smooth = np.zeros(len(self.vertices), dtype=bool)
+            self.edge_piece = np.arange(n_edges)
+            self.corner_names: tuple[str, ...] = ()
+            pieces = None
+        else:
+            corner, self.smooth = drawing.corner, drawing.smooth
+            self.edge_piece, self.corner_names = drawing.edge_piece, drawing.corner_names
+            pieces = drawing.pieces
+        self.corners = self.vertices[corner]
+        ends = np.roll(self.vertices, -1, axis=0) if closed else self.vertices[1:]
+        starts = self.vertices if closed else self.vertices[:-1]
         segments, s = [], 0.0
-        for a, b in zip(self.corners, ends, strict=False):
+        for a, b in zip(starts, ends, strict=True):
             segments.append(Segment(a, b, s))
             s += segments[-1].length
         self.segments: tuple[Segment, ...] = tuple(segments)
         self.length = s  # [m] perimeter (closed) or one-way length (open)
+        if pieces is None:
+            pieces = tuple(DrawnPiece(None, i, 1, False, seg.length, i)
+                           for i, seg in enumerate(segments))
+        self.pieces: tuple[DrawnPiece, ...] = pieces
+        rel = self.vertices - self.center
+        self.scale = float(min(np.ptp(rel[:, 0]), np.ptp(rel[:, 1])))  # [m] bounding box
+        # edge arrays for vectorised closest-point queries
+        self._starts, self._deltas = starts, ends - starts
+        self._len2 = np.maximum(np.sum(self._deltas**2, axis=1), 1e-30)
+        self._last: tuple[tuple[float, float], Closest] | None = None
 
     @classmethod
-    def from_family(cls, family: str, params: PathParams, *,
-                    center: object = (0.0, 0.0)) -> Path:
-        fam = get_family(family)
+    def from_drawing(cls, drawing: Drawing, params: Mapping[str, float], *,
+                     center: object = (0.0, 0.0)) -> Path:
         c = as_point(center)
-        return cls(fam.corners(params) + c, closed=fam.closed, family=fam.name,
-                   params=params, center=c, dwell_fraction=fam.dwell_fraction)
+        return cls(drawing.vertices + c, closed=drawing.closed, family=drawing.family,
+                   params=params, center=c, dwell_fraction=drawing.dwell, drawing=drawing)
+
+    @classmethod
+    def from_family(cls, family: str, params: Mapping[str, float], *,
+                    center: object = (0.0, 0.0), catalog: FamilyCatalog | None = None) -> Path:
+        """A family of `catalog` (default: the shipped rule files') drawn with `params`,
+        clamped like carttraj clamps them."""
+        catalog = catalog if catalog is not None else shipped_catalog()
+        clamped, _ = catalog.clamp(family, params)
+        return catalog.path(family, clamped, center=center)
 
     def __repr__(self) -> str:
-        p = self.params
-        return (f"Path({self.family!r}, w={p.width:.3f}, h={p.height:.3f}, "
-                f"t={p.thickness:.3f}, closed={self.closed})")
+        values = ", ".join(f"{k}={v:.3f}" for k, v in self.params.items())
+        return f"Path({self.family!r}, {values}, closed={self.closed})"
 
     @property
     def signed_area(self) -> float:
-        """Shoelace area of the corner polygon: positive when counter-clockwise."""
-        x, z = self.corners[:, 0], self.corners[:, 1]
+        """Shoelace area of the vertex polygon: positive when counter-clockwise."""
+        x, z = self.vertices[:, 0], self.vertices[:, 1]
         return 0.5 * float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
 
     def _segment_at(self, s: float) -> tuple[Segment, float]:
@@ -208,40 +194,150 @@ class Path:
         return self._segment_at(s)[0].direction
 
     def closest(self, point: object) -> Closest:
-        """The closest point of the path to `point`, and its arc length."""
+        """The closest point of the path to `point`, and its arc length (first edge on ties)."""
         p = as_point(point)
-        best: Closest | None = None
-        for i, seg in enumerate(self.segments):
-            on, u, d = seg.closest(p)
-            if best is None or d < best.distance - 1e-12:
-                best = Closest(on, seg.s0 + u, d, i)
-        assert best is not None
+        key = (float(p[0]), float(p[1]))
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        u = np.clip(np.sum((p - self._starts) * self._deltas, axis=1) / self._len2, 0.0, 1.0)
+        on = self._starts + u[:, None] * self._deltas
+        d = np.hypot(*(p - on).T)
+        i = int(np.argmax(d <= d.min() + 1e-12))  # ties (beyond a corner) to the first edge
+        seg = self.segments[i]
+        best = Closest(on[i], seg.s0 + float(u[i]) * seg.length, float(d[i]), i)
+        self._last = (key, best)
         return best
 
+    def distance(self, point: object) -> float:
+        """[m] from `point` to the nearest point of the path."""
+        return self.closest(point).distance
+
     def nearest_segment(self, point: object) -> Segment:
+        """The polyline edge nearest to `point`."""
         return self.segments[self.closest(point).segment]
 
+    def nearest_piece(self, point: object) -> DrawnPiece:
+        """The declared segment holding the edge nearest to `point`."""
+        return self.pieces[int(self.edge_piece[self.closest(point).segment])]
+
+    def nearest_named_piece(self, point: object) -> DrawnPiece:
+        """The named segment nearest to `point`; a tie (a point beyond a corner is as near
+        to both of its segments) goes to the segment the family names first."""
+        return min((p for p in self.pieces if p.name is not None),
+                   key=lambda p: (self.piece_distance(p, point)[0], p.order))
+
+    def piece_distance(self, piece: DrawnPiece, point: object) -> tuple[float, Segment]:
+        """[m] from `point` to a declared segment, and that segment's edge nearest to it."""
+        p = as_point(point)
+        edges = self.segments[piece.first:piece.first + piece.count]
+        best = min(edges, key=lambda seg: seg.distance(p))
+        return best.distance(p), best
+
     def segment_kind(self, point: object) -> SegmentKind:
-        """Orientation of the segment nearest to `point`."""
+        """Orientation of the declared segment nearest to `point` (curved for an arc)."""
+        if self.nearest_piece(point).arc:
+            return SegmentKind.CURVED
         return self.nearest_segment(point).kind
 
     def tangent_at_point(self, point: object) -> np.ndarray:
-        """Direction of travel on the segment nearest to `point`."""
+        """Direction of travel on the edge nearest to `point`."""
         return self.nearest_segment(point).direction
 
     def outward_normal(self, point: object) -> np.ndarray:
-        """Unit outward normal of the segment nearest to `point`.
+        """Unit outward normal of the edge nearest to `point`.
 
         Closed paths: the normal on the outer side of the travel direction (right-hand for a
-        counter-clockwise lap). Open paths: the normal pointing away from the corners' mean.
+        counter-clockwise lap). Open paths: the normal pointing away from the vertices' mean.
         """
         seg = self.nearest_segment(point)
         normal = np.array([seg.direction[1], -seg.direction[0]])
         if self.closed:
             return normal if self.signed_area >= 0 else -normal
-        away = (seg.start + seg.end) / 2 - self.corners.mean(axis=0)
+        away = (seg.start + seg.end) / 2 - self.vertices.mean(axis=0)
         return normal if np.dot(normal, away) >= 0 else -normal
 
     def corner_distance(self, point: object) -> float:
-        """[m] distance from `point` to the nearest corner of this path."""
+        """[m] from `point` to the nearest corner of this path (infinite without corners)."""
+        if len(self.corners) == 0:
+            return math.inf
         return float(np.min(np.linalg.norm(self.corners - as_point(point), axis=1)))
+
+    def nearest_corner(self, point: object) -> int:
+        """Index (into `corners` and `corner_names`) of the corner nearest to `point`."""
+        return int(np.argmin(np.linalg.norm(self.corners - as_point(point), axis=1)))
+
+
+class FamilyCatalog:
+    """A program's families and parameters, ready to draw: what carttraj draws from."""
+
+    def __init__(self, program: Program) -> None:
+        self.program = program
+        self.families: dict[str, Family] = dict(program.families)
+        self.parameters = dict(program.parameters)
+        self._paths: dict[tuple, Path] = {}
+
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.families)
+
+    def get(self, name: str) -> Family:
+        try:
+            return self.families[name]
+        except KeyError:
+            valid = ", ".join(sorted(self.families))
+            raise UnknownFamilyError(f"unknown family {name!r}; valid families: {valid}") \
+                from None
+
+    def defaults(self) -> PathParams:
+        return PathParams({n: p.default_value for n, p in self.parameters.items()})
+
+    def bounds(self) -> dict[str, tuple[float, float]]:
+        return {n: p.bounds for n, p in self.parameters.items()}
+
+    def color(self, name: str) -> str | None:
+        return self.get(name).color
+
+    def clamp(self, family: str, values: Mapping[str, float]
+              ) -> tuple[PathParams, dict[str, tuple[float, float]]]:
+        """Values clamped into the declared ranges, then the family's limits; and
+        {name: (requested, used)} for those that moved."""
+        asked = {**dict(self.defaults()), **dict(values)}
+        used = {}
+        for name, value in asked.items():
+            if name in self.parameters:
+                low, high = self.parameters[name].bounds
+                value = min(max(value, low), high)
+            used[name] = float(value)
+        used = self.get(family).clamp(used)
+        moved = {name: (float(asked[name]), used[name]) for name in used
+                 if not math.isclose(asked[name], used[name], rel_tol=0.0, abs_tol=1e-12)}
+        return PathParams(used), moved
+
+    def path(self, family: str, params: Mapping[str, float], *,
+             center: object = (0.0, 0.0)) -> Path:
+        """The family drawn with (clamped) `params` about `center`; cached."""
+        c = as_point(center)
+        key = (family, params if isinstance(params, PathParams) else PathParams(params),
+               float(c[0]), float(c[1]))
+        path = self._paths.get(key)
+        if path is None:
+            fam = self.get(family)
+            try:
+                drawing = fam.draw(key[1])
+            except DrawError as error:
+                raise RuleRuntimeError(f"family '{family}' cannot be drawn: {error}",
+                                       error.span) from None
+            except (ArithmeticError, ValueError) as error:
+                raise RuleRuntimeError(f"family '{family}' cannot be drawn: {error}",
+                                       fam.decl.name.span) from None
+            if len(self._paths) > 256:
+                self._paths.clear()
+            path = self._paths[key] = Path.from_drawing(drawing, key[1], center=c)
+        return path
+
+
+@cache
+def shipped_catalog() -> FamilyCatalog:
+    """The catalogue of the rule files the package ships."""
+    from nudge.rules import rules_dir
+
+    return FamilyCatalog(load_program([rules_dir()]))

@@ -54,12 +54,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from .features import EXTRA_FEATURE_NAMES, FEATURE_NAMES, compute_features
+from .features import (
+    ANGLE_FEATURE_NAMES,
+    FEATURE_NAMES,
+    GeometricFeatures,
+    compute_features,
+    shipped_geometry,
+)
 from .impulses import Impulse, ImpulseDetector, ImpulseWindow
 from .paths import Path
 
 __all__ = [
-    "EXTRA_FEATURE_NAMES",
     "FEATURE_NAMES",
     "ForcePreprocessor",
     "Impulse",
@@ -82,7 +87,9 @@ class ForcePreprocessor:
     def __init__(self, *, on_threshold: float = 3.0, off_threshold: float = 1.5,
                  hold_time: float = 0.05, min_duration: float = 0.05,
                  max_duration: float = 2.0, memory: float = 15.0,
-                 still_speed: float = 0.005) -> None:
+                 still_speed: float = 0.005,
+                 geometric: GeometricFeatures | None = None) -> None:
+        """`geometric`: the rule files' computed features (default: the shipped ones)."""
         self.detector = ImpulseDetector(
             on_threshold=on_threshold, off_threshold=off_threshold, hold_time=hold_time,
             min_duration=min_duration, max_duration=max_duration)
@@ -90,6 +97,16 @@ class ForcePreprocessor:
         self.still_speed = still_speed  # [m/s] below this a velocity gives no direction
         self.force = np.zeros(2)  # [N] latest force sample (the "current state" of the input)
         self.last_impulse: Impulse | None = None
+        self.geometric = geometric
+
+    @property
+    def geometric(self) -> GeometricFeatures:
+        return self._geometric
+
+    @geometric.setter
+    def geometric(self, value: GeometricFeatures | None) -> None:
+        self._geometric = value if value is not None else shipped_geometry()
+        self.angle_features = ANGLE_FEATURE_NAMES + self._geometric.angles
 
     @property
     def active(self) -> bool:
@@ -133,7 +150,8 @@ class ForcePreprocessor:
         previous = last if last is not None and \
             window.t_start - last.t_end <= self.memory else None
         features = compute_features(point, mean_force, direction, path, duration=duration,
-                                    t_start=window.t_start, previous=previous)
+                                    t_start=window.t_start, previous=previous,
+                                    geometric=self.geometric)
         magnitude = float(np.hypot(*mean_force))
         return Impulse(
             t_start=window.t_start, t_end=window.t_end,

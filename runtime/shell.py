@@ -72,6 +72,8 @@ class AgentShell:
         fresh = record is not None and record.index != self._seen_impulse
         # Blackboard inputs are read only for a new impulse, unless a `rate of` feature must
         # be followed every tick: most ticks of a perception agent are decay alone.
+        if fresh and not self.applies():
+            self._seen_impulse, fresh = record.index, False
         values = self._blackboard_values(t) if fresh or self._rates else {}
         if fresh:
             self._seen_impulse = record.index
@@ -117,6 +119,10 @@ class AgentShell:
 
     def act(self, t: float) -> None:
         """What this kind does after the impulse (if any) was taken in."""
+
+    def applies(self) -> bool:
+        """Whether impulses on the current path are this agent's business."""
+        return True
 
     def retire(self) -> None:
         """Withdraw what this agent publishes, so that readers see it disconnected."""
@@ -182,6 +188,16 @@ class ShapeVoter(AgentShell):
 
 
 class ParameterAgent(AgentShell):
+    """Builds confidence that its parameter should move, while the current family uses it:
+    the cross's thickness means nothing on a rectangle, so impulses there are not for it."""
+
+    def reads(self) -> list[str]:
+        return [*super().reads(), keys.USES]
+
+    def applies(self) -> bool:
+        uses = self.client.get(keys.USES)
+        return uses is None or self.spec.parameter in uses
+
     def act(self, t: float) -> None:
         threshold, step = self.spec.threshold, self.spec.step
         if self.confidence >= threshold:

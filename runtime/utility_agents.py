@@ -8,8 +8,6 @@ trackball), the end effector's state and the path, and publishes impulses.
 
 from __future__ import annotations
 
-from dataclasses import asdict
-
 import numpy as np
 
 from . import keys
@@ -36,13 +34,14 @@ class CartTrajAgent:
         self.phase = phase
         self.client = board.client(
             self.name, reads=[keys.SHAPE, keys.REQUEST + "*"],
-            writes=[keys.REFERENCE, keys.PATH, keys.PARAM + "*"])
+            writes=[keys.REFERENCE, keys.PATH, keys.USES, keys.PARAM + "*"])
         self._seen: dict[str, int] = {}
         self._publish_path()
 
     def _publish_path(self) -> None:
         self.client.set(keys.PATH, self.traj.path)
-        for name, value in asdict(self.traj.params).items():
+        self.client.set(keys.USES, self.traj.uses)
+        for name, value in self.traj.params.items():
             self.client.set(keys.param(name), value)
 
     def tick(self, t: float) -> None:
@@ -64,7 +63,7 @@ class CartTrajAgent:
         self.client.set(keys.REFERENCE, self.traj.reference_floats(t))
 
     def _apply(self, t: float, agent: str, change) -> bool:
-        params = asdict(self.traj.params)
+        params = dict(self.traj.params)
         if change.parameter not in params:
             self.client.emit("request_ignored", agent=agent, parameter=change.parameter,
                              reason=f"carttraj has no parameter '{change.parameter}'; it has "
@@ -76,7 +75,7 @@ class CartTrajAgent:
             low, high = self.bounds[change.parameter]
             wanted = min(max(wanted, min(low, before)), max(high, before))
         result = self.traj.set_path(t, **{change.parameter: wanted})
-        after = asdict(result.params)[change.parameter]
+        after = result.params[change.parameter]
         if after == before:
             self.client.emit("request_ignored", agent=agent, parameter=change.parameter,
                              reason="already at its bound")
@@ -117,7 +116,7 @@ class PreprocessingAgent:
         self.count += 1
         record = ImpulseRecord(self.count, impulse.t_start, impulse.t_end, impulse.point,
                                impulse.mean_force, impulse.magnitude, impulse.duration,
-                               in_si(impulse.features))
+                               in_si(impulse.features, self.pre.angle_features))
         self.client.set(keys.IMPULSE, record)
         self.client.emit("impulse", t=round(record.t_end, 6), index=record.index,
                          t_start=round(record.t_start, 6),

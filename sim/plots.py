@@ -94,10 +94,13 @@ X_COLOR, Z_COLOR = "black", "0.45"
 
 # ---- drawing ----------------------------------------------------------------------------------
 
-def _shape_color(shape: str, shapes: Sequence[str]) -> str:
-    """A family's colour from its place in `shapes` (the run's family list), so that one family
-    keeps its colour from run to run."""
-    order = list(dict.fromkeys(shapes))
+def _shape_color(shape: str, shapes: Sequence[str], declared: dict | None = None) -> str:
+    """A family's colour: the one its rule file declares (`color:`), else one from its place
+    in `shapes` (the run's family list), so that one family keeps its colour from run to
+    run."""
+    if declared and declared.get(shape):
+        return declared[shape]
+    order = [s for s in dict.fromkeys(shapes) if not (declared and declared.get(s))]
     return SHAPE_COLORS[order.index(shape) % len(SHAPE_COLORS)] if shape in order else "0.3"
 
 
@@ -247,7 +250,9 @@ def _draw_confidence(ax, run: Run, colors: dict[str, str]) -> None:
     for agent in sorted(kinds, key=kinds.get):  # shapes, parameters, signed, sensors
         kind = kinds[agent]
         if kind == 0:
-            style = {"color": _shape_color(agent, shapes), "lw": 2.2, "ls": "-"}
+            family = (run.start.get("agent_families") or {}).get(agent, agent)
+            style = {"color": colors.get(family) or _shape_color(family, shapes), "lw": 2.2,
+                     "ls": "-"}
         elif kind in (1, 2):
             style = {"color": PARAMETER_COLORS[n_param % len(PARAMETER_COLORS)], "lw": 1.6,
                      "ls": "--" if kind == 1 else "-."}
@@ -421,7 +426,8 @@ def build_figure(run: Run) -> Figure:
     a FancyArrowPatch with gid "impulse:fK" (the key arrow has gid "arrow-key").
     """
     shapes = _families(run)
-    colors = {s: _shape_color(s, shapes) for s in shapes}
+    declared = run.start.get("family_colors") or {}
+    colors = {s: _shape_color(s, shapes, declared) for s in shapes}
     n = len(run.phases)
     per_row = min(n, PANELS_PER_ROW)
     rows = math.ceil(n / per_row)

@@ -9,7 +9,7 @@ shapes or parameters exist: they come from the rule files and the path registry.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 from nudge.dsl import load_program
@@ -17,14 +17,14 @@ from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.network import Network
-from nudge.runtime.paths import family_names
+from nudge.runtime.paths import FamilyCatalog
 from nudge.runtime.preprocessing import TrackballPreprocessor
 from nudge.runtime.utility_agents import TRACKBALL
 
 from .kinematic import KinematicBackend
 from .operator import ScriptedOperator
 from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, write_run
-from .script import Script
+from .script import Script, ScriptError
 from .trackball import GAIN, TrackballDevice
 
 DEFAULT_BACKEND = "mujoco"
@@ -73,7 +73,7 @@ class Session:
         """Log what never happened and how it ended; the run stops at `t`."""
         for number in self.operator.unfired():
             self.events("impulse_not_fired", {"t": t, "number": number})
-        final = {k: round(v, 6) for k, v in asdict(self.traj.params).items()}
+        final = {k: round(v, 6) for k, v in self.traj.params.items()}
         self.events("end", {"t": t, "shape": self.traj.family, "params": final})
         return RunResult(self.script, self.events, self.recorder, self.network, self.backend)
 
@@ -87,8 +87,9 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     backend_name = backend or script.backend or DEFAULT_BACKEND
     program = load_program([rules or script.resolve(base) or rules_dir()])
     start = script.start
-    traj = CartTraj(start.shape, width=start.width, height=start.height,
-                    thickness=start.thickness, period=script.period)
+    catalog = FamilyCatalog(program)
+    _check_start(script, catalog)
+    traj = CartTraj(start.shape, catalog=catalog, period=script.period, **start.params)
     events = EventLog()
 
     def on_event(kind: str, fields: dict) -> None:
@@ -113,24 +114,43 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         network.add_task(device.name, device.period, device.tick)
     _schedule_directives(network, script, base)
     agents = sorted(network.agents)
-    parameters = tuple(asdict(traj.params))
+    parameters = tuple(traj.params)
     recorder = TraceRecorder(
         TRACE_COLUMNS + parameters + tuple(keys.confidence(a) for a in agents)
         + (keys.RUNNER_UP_CONFIDENCE,),
         _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
     network.add_task(recorder.name, recorder.period, recorder.tick)
-    params = {k: round(v, 6) for k, v in asdict(traj.params).items()}
+    params = {k: round(v, 6) for k, v in traj.params.items()}
     on_event("start", {
         "t": 0.0, "shape": start.shape, "params": params, "period": script.period,
         "seed": seed, "backend": backend_name, "agents": agents,
         "rules": str(rules or script.rules or "shipped"),
         # what a reader of the log (the figure, say) needs, so that it knows no names itself
-        "families": list(family_names()),
+        "families": list(catalog.names()),
+        "family_colors": {name: catalog.color(name) for name in catalog.names()
+                          if catalog.color(name)},
+        "agent_families": {a: network.agents[a].spec.votes_for for a in agents
+                           if network.agents[a].spec.kind == "shape"},
         "agent_kinds": {a: network.agents[a].spec.kind for a in agents},
         "parameter_units": {p: program.parameters[p].unit for p in parameters
                             if p in program.parameters},
         **start_fields})
     return Session(script, events, network, plant, operator, recorder, traj)
+
+
+def _check_start(script: Script, catalog: FamilyCatalog) -> None:
+    """The script's start against what the rule files declare, naming the field."""
+    start = script.start
+    problems = []
+    if start.shape not in catalog.names():
+        problems.append(f"start.shape: unknown family '{start.shape}'; the rules declare: "
+                        f"{', '.join(sorted(catalog.names()))}")
+    for name in start.params:
+        if name not in catalog.parameters:
+            problems.append(f"start.{name}: no such parameter; the rules declare: "
+                            f"{', '.join(sorted(catalog.parameters))}")
+    if problems:
+        raise ScriptError("invalid script\n" + "\n".join(problems))
 
 
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,

@@ -17,11 +17,8 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
-    field_validator,
     model_validator,
 )
-
-from nudge.runtime.paths import family_names
 
 
 class ScriptError(ValueError):
@@ -32,19 +29,24 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Start(_Strict):
+class Start(BaseModel):
+    """The family to start on and any parameter values [SI]; the rule files' defaults for
+    the rest. Which families and parameters exist is the rule files' business, so they are
+    checked against the loaded rules when the run is assembled."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
     shape: str = Field(description="trajectory family to start on")
 
-    @field_validator("shape")
-    @classmethod
-    def _known_family(cls, shape: str) -> str:
-        if shape not in family_names():
-            raise ValueError(f"unknown family '{shape}'; valid: {', '.join(family_names())}")
-        return shape
+    @model_validator(mode="after")
+    def _numbers(self) -> Start:
+        for name, value in (self.model_extra or {}).items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+                raise ValueError(f"'{name}' must be a positive number [m], got {value!r}")
+        return self
 
-    width: float = Field(0.30, gt=0, description="[m]")
-    height: float = Field(0.20, gt=0, description="[m]")
-    thickness: float = Field(0.06, gt=0, description="[m] (cross only)")
+    @property
+    def params(self) -> dict[str, float]:
+        return {name: float(value) for name, value in (self.model_extra or {}).items()}
 
 
 class Impulse(_Strict):

@@ -105,7 +105,8 @@ def test_the_page_has_examples():
 @pytest.mark.parametrize(("line", "text"), NUDGE_BLOCKS,
                          ids=[f"line{line}" for line, _ in NUDGE_BLOCKS])
 def test_nudge_block_checks_as_documented(tmp_path, line, text):
-    shutil.copy(rules_dir() / "features.nudge", tmp_path / "features.nudge")
+    for shared in ("features.nudge", "families.nudge", "parameters.nudge"):
+        shutil.copy(rules_dir() / shared, tmp_path / shared)
     path = tmp_path / "example.nudge"
     path.write_text(text, encoding="utf-8")
     result = check_paths([path])

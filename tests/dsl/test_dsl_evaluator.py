@@ -29,6 +29,12 @@ feature push in [0 N, 50 N] {
     firm = right_shoulder(5 N, 15 N)
 }
 parameter size in [1 cm, 50 cm]
+family s "what shape agent 's' votes for" {
+    uses: size
+    corner a = (0 cm, 0 cm)
+    corner b = (size, 0 cm)
+    corner c = (0 cm, size)
+}
 """
 
 

@@ -7,10 +7,14 @@ from hypothesis import strategies as st
 
 from nudge.runtime.carttraj import ISO_REDUCED_SPEED, CartTraj
 from nudge.runtime.laps import Lap, LapLimits
-from nudge.runtime.paths import FAMILIES, Path, PathParams, UnknownFamilyError
+from nudge.runtime.paths import Path, PathParams, UnknownFamilyError, shipped_catalog
+
+# the paths these tests were written for (the rule files' defaults are larger)
+SMALL = {"width": 0.20, "height": 0.15, "thickness": 0.04}
 
 DT = 1e-3  # [s] 1 kHz sampling, as a controller would
 A_MAX = 5.0  # [m/s^2] CartTraj's default accel_limit
+FAMILIES = shipped_catalog().families
 CLOSED = [name for name, fam in FAMILIES.items() if fam.closed]
 
 
@@ -40,7 +44,7 @@ def test_closed_lap_speed_is_constant_and_length_over_period(family):
 
 @pytest.mark.parametrize("family", CLOSED)
 def test_sharp_corners_give_perimeter_over_period(family):
-    path = Path.from_family(family, PathParams())
+    path = Path.from_family(family, shipped_catalog().defaults())
     lap = Lap(path, 10.0, LapLimits(corner_radius=0.0))
     assert lap.length == pytest.approx(path.length)
     _, v, _ = lap.state(np.arange(0.0, 10.0, DT))
@@ -49,7 +53,7 @@ def test_sharp_corners_give_perimeter_over_period(family):
 
 
 def test_pick_cruises_at_constant_speed_and_dwells_at_both_ends():
-    traj = CartTraj("pick", period=10.0)
+    traj = CartTraj("pick", **SMALL, period=10.0)
     lap = traj.lap
     assert not lap.slowed and lap.dwell_time == pytest.approx(1.0)
     out = np.arange(lap.ramp_time, lap.leg_time - lap.ramp_time, DT)
@@ -100,15 +104,15 @@ def test_changes_keep_position_and_velocity_continuous(start, change):
 
 
 def test_small_parameter_change_blends_quickly_from_the_closest_point():
-    traj = CartTraj("rectangle", period=8.0)
+    traj = CartTraj("rectangle", **SMALL, period=8.0)
     change = traj.set_path(2.0, width=0.22)
     assert change.transition_time <= 1.0
 
 
 def test_parameters_and_period_are_clamped_and_reported():
-    traj = CartTraj("cross")
+    traj = CartTraj("cross", **SMALL)
     change = traj.set_path(1.0, width=1.0, thickness=0.001, period=500.0)
-    assert traj.params == PathParams(0.40, 0.15, 0.02)
+    assert traj.params == PathParams(width=0.40, height=0.15, thickness=0.02)
     assert change.clamped == {"width": (1.0, 0.40), "thickness": (0.001, 0.02),
                               "period": (500.0, 120.0)}
     change = traj.set_path(30.0, height=0.05)
@@ -116,7 +120,7 @@ def test_parameters_and_period_are_clamped_and_reported():
 
 
 def test_unknown_family_leaves_the_reference_alone():
-    traj = CartTraj("triangle")
+    traj = CartTraj("triangle", **SMALL)
     before = traj.reference(1.0)
     with pytest.raises(UnknownFamilyError, match="valid families"):
         traj.set_path(1.0, family="circle")
@@ -125,13 +129,13 @@ def test_unknown_family_leaves_the_reference_alone():
 
 
 def test_repeating_the_current_path_is_no_transition():
-    traj = CartTraj("rectangle")
+    traj = CartTraj("rectangle", **SMALL)
     change = traj.set_path(1.0, width=0.20)
     assert change.transition_time == 0.0 and not traj.in_transition(1.0)
 
 
 def test_exposes_path_center_and_family():
-    traj = CartTraj("pick", center=(0.0, 0.0))
+    traj = CartTraj("pick", **SMALL, center=(0.0, 0.0))
     assert traj.family == "pick" and traj.path.family == "pick"
     np.testing.assert_array_equal(traj.center, [0.0, 0.0])
     assert traj.path.closest(traj.reference(0.3)[0]).distance < 1e-9
@@ -139,7 +143,7 @@ def test_exposes_path_center_and_family():
 
 def test_lap_speed_must_leave_headroom_under_the_iso_limit():
     with pytest.raises(ValueError, match="lap_speed_max must be in"):
-        CartTraj(lap_speed_max=0.25)
+        CartTraj("rectangle", lap_speed_max=0.25)
     with pytest.raises(ValueError, match="speed_limit must be in"):
         CartTraj(speed_limit=0.3)
 

@@ -1,23 +1,23 @@
-"""Family geometry against the conventions, the registry, and the path queries."""
+"""Family geometry against the conventions, the catalogue, and the path queries."""
 
 import numpy as np
 import pytest
 
+from nudge.dsl import load_program
+from nudge.rules import rules_dir
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.geometry import SegmentKind, line_angle_deg, signed_angle_deg
 from nudge.runtime.paths import (
-    BOUNDS,
-    FAMILIES,
-    Family,
+    FamilyCatalog,
     Path,
     PathParams,
     UnknownFamilyError,
-    clamp_params,
-    register_family,
+    shipped_catalog,
 )
 
 W, H, T = 0.20, 0.15, 0.04
-PARAMS = PathParams(W, H, T)
+PARAMS = PathParams(width=W, height=H, thickness=T)
+FAMILIES = shipped_catalog().names()
 
 
 def path(name: str, params: PathParams = PARAMS) -> Path:
@@ -71,7 +71,8 @@ def test_pick_is_an_open_rectangle_without_bottom_with_dwell():
 
 
 def test_every_registered_family_scales_with_its_parameters():
-    small, big = PathParams(0.1, 0.08, 0.02), PathParams(0.4, 0.3, 0.15)
+    small = PathParams(width=0.1, height=0.08, thickness=0.02)
+    big = PathParams(width=0.4, height=0.3, thickness=0.15)
     for name in FAMILIES:
         a, b = path(name, small), path(name, big)
         assert np.max(np.abs(a.corners[:, 0])) == pytest.approx(0.05)
@@ -80,33 +81,59 @@ def test_every_registered_family_scales_with_its_parameters():
             assert a.signed_area > 0 and b.signed_area > 0
 
 
-def test_adding_a_family_is_one_registry_entry():
-    def diamond(p: PathParams) -> np.ndarray:
-        w, h = p.width / 2, p.height / 2
-        return np.array([(0, -h), (w, 0), (0, h), (-w, 0)])
-
-    register_family(Family("diamond", diamond))
-    try:
-        traj = CartTraj("rectangle")
-        change = traj.set_path(1.0, family="diamond")
-        assert change.family == "diamond" and traj.path.family == "diamond"
-        assert traj.path.signed_area > 0
-        pos, _, _ = traj.reference(1.0 + change.transition_time + 2.0)
-        assert traj.path.closest(pos).distance < 0.01
-    finally:
-        del FAMILIES["diamond"]
+DIAMOND = """
+use "parameters.nudge"
+family diamond "corners at the middles of the box's sides" {
+    uses: width, height
+    corner bottom = (0 cm, -height / 2)
+    corner right = (width / 2, 0 cm)
+    corner top = (0 cm, height / 2)
+    corner left = (-width / 2, 0 cm)
+}
+"""
 
 
-def test_unknown_family_lists_the_valid_ones():
-    with pytest.raises(UnknownFamilyError, match="valid families: cross, pick, rectangle"):
-        path("hexagon")
+def test_adding_a_family_is_one_rule_file(tmp_path):
+    (tmp_path / "parameters.nudge").write_text((rules_dir() / "parameters.nudge").read_text())
+    (tmp_path / "diamond.nudge").write_text(DIAMOND)
+    catalog = FamilyCatalog(load_program([tmp_path]))
+    traj = CartTraj("diamond", catalog=catalog, width=0.3, height=0.2)
+    np.testing.assert_allclose(traj.path.corners, [(0, -0.1), (0.15, 0), (0, 0.1), (-0.15, 0)])
+    assert traj.path.signed_area == pytest.approx(0.3 * 0.2 / 2)
+    change = traj.set_path(1.0, width=0.2)
+    pos, _, _ = traj.reference(1.0 + change.transition_time + 2.0)
+    assert traj.path.closest(pos).distance < 0.01
 
 
-def test_clamp_params_reports_what_moved():
-    params, clamped = clamp_params(1.0, 0.01, 0.5)
-    assert params == PathParams(BOUNDS.width[1], BOUNDS.height[0], BOUNDS.height[0] / 2)
-    assert clamped == {"width": (1.0, 0.40), "height": (0.01, 0.08), "thickness": (0.5, 0.04)}
-    assert clamp_params(0.2, 0.15, 0.04) == (PathParams(0.2, 0.15, 0.04), {})
+def test_an_arc_is_drawn_on_its_ellipse_and_traced_without_corners(tmp_path):
+    (tmp_path / "parameters.nudge").write_text((rules_dir() / "parameters.nudge").read_text())
+    (tmp_path / "oval.nudge").write_text("""
+use "parameters.nudge"
+family oval {
+    uses: width, height
+    point east = (width / 2, 0 cm)
+    point north = (0 cm, height / 2)
+    point west = (-width / 2, 0 cm)
+    point south = (0 cm, -height / 2)
+    segment ne: east -> north around (0 cm, 0 cm)
+    segment nw: north -> west around (0 cm, 0 cm)
+    segment sw: west -> south around (0 cm, 0 cm)
+    segment se: south -> east around (0 cm, 0 cm)
+}
+""")
+    traj = CartTraj("oval", catalog=FamilyCatalog(load_program([tmp_path])), width=0.3,
+                    height=0.2, period=8.0)
+    path = traj.path
+    assert len(path.corners) == 0 and len(path.pieces) == 4
+    x, z = path.vertices.T
+    np.testing.assert_allclose((x / 0.15) ** 2 + (z / 0.1) ** 2, 1.0, atol=1e-12)
+    assert path.segment_kind([0.1, 0.08]) is SegmentKind.CURVED
+    ts = np.linspace(0.0, traj.period, 4000, endpoint=False)
+    p, v, a = traj.references(ts)
+    assert np.max(np.abs((p[:, 0] / 0.15) ** 2 + (p[:, 1] / 0.1) ** 2 - 1)) < 0.01
+    # no corner kicks: the acceleration stays near v^2 times the ellipse's largest curvature
+    speed = float(np.mean(np.linalg.norm(v, axis=1)))
+    assert np.max(np.linalg.norm(a, axis=1)) < 1.2 * speed**2 * 0.15 / 0.1**2
 
 
 def test_closest_point_on_right_side_of_rectangle():

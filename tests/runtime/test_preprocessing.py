@@ -7,13 +7,16 @@ import numpy as np
 import pytest
 
 from nudge.runtime.carttraj import CartTraj
-from nudge.runtime.features import EXTRA_FEATURE_NAMES, FEATURE_NAMES, NO_PREVIOUS_S
+from nudge.runtime.features import FEATURE_NAMES, NO_PREVIOUS_S, shipped_geometry
 from nudge.runtime.paths import Path, PathParams
 from nudge.runtime.preprocessing import ForcePreprocessor, Impulse, TrackballPreprocessor
 
+# the paths these tests were written for (the rule files' defaults are larger)
+SMALL = {"width": 0.20, "height": 0.15, "thickness": 0.04}
+
 RATE = 500.0  # [Hz]
 W, H = 0.20, 0.15
-RECT = Path.from_family("rectangle", PathParams(W, H, 0.04))
+RECT = Path.from_family("rectangle", PathParams(width=W, height=H, thickness=0.04))
 SPEED = 0.1  # [m/s] travel speed of the synthetic arm
 
 
@@ -106,7 +109,7 @@ def test_one_half_sine_nudge_gives_one_impulse_with_the_right_features(case):
     imps, ts, clean = run(pushes, seed=list(CASES).index(case))
     assert len(imps) == 1
     imp = imps[0]
-    assert set(imp.features) == set(FEATURE_NAMES) | set(EXTRA_FEATURE_NAMES)
+    assert set(imp.features) == set(FEATURE_NAMES) | set(shipped_geometry().features)
     truth = clean_mean(imp, ts, clean)
     assert np.linalg.norm(np.subtract(imp.mean_force, truth)) <= 0.05 * np.linalg.norm(truth)
     assert imp.magnitude == pytest.approx(imp.features["magnitude"])
@@ -180,7 +183,7 @@ def test_velocity_angle_uses_the_path_not_the_deflected_velocity():
 
 
 def test_triangle_hypotenuse_features():
-    tri = Path.from_family("triangle", PathParams(W, H, 0.04))
+    tri = Path.from_family("triangle", PathParams(width=W, height=H, thickness=0.04))
     along = (-W, H)  # parallel to the hypotenuse, the triangle's direction of travel there
     imp = run([Push(0.5, (0.0, 0.0), along)], tri)[0][0]
     assert imp.features["side_kind"] == "diagonal"
@@ -197,14 +200,14 @@ def test_triangle_hypotenuse_features():
 
 
 def test_cross_corner_distance_uses_the_current_path():
-    cross = Path.from_family("cross", PathParams(W, H, 0.04))
+    cross = Path.from_family("cross", PathParams(width=W, height=H, thickness=0.04))
     imp = run([Push(0.5, (0.02, 0.02), (-1, -1))], cross)[0][0]
     assert imp.features["corner_distance"] == pytest.approx(0.0, abs=0.01)
     assert imp.features["box_corner_distance"] > 0.5
 
 
 def test_open_path_direction_follows_the_leg_travelled():
-    pick = Path.from_family("pick", PathParams(W, H, 0.04))
+    pick = Path.from_family("pick", PathParams(width=W, height=H, thickness=0.04))
     pre = ForcePreprocessor()
     for t in np.arange(0, 0.2, 1 / RATE):  # the arm comes back along the top: -x
         pre.update(t, [0, 0], [0, H / 2], [-SPEED, 0], pick)
@@ -237,7 +240,7 @@ def test_trackball_gives_the_same_features_as_the_equivalent_force():
 
 
 def test_impulse_on_a_moving_reference_from_carttraj():
-    traj = CartTraj("rectangle", period=7.0)
+    traj = CartTraj("rectangle", **SMALL, period=7.0)
     pre, got, pushed = ForcePreprocessor(), [], None
     for t in np.arange(0.0, 7.0, 1 / RATE):
         p, v, _ = traj.reference(t)

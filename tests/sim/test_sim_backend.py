@@ -28,6 +28,9 @@ from nudge.sim.replay import DEFAULT_BACKEND, run_script
 from nudge.sim.script import parse_script
 from nudge.sim.wrist import WristSensor
 
+# the paths these tests were written for (the rule files' defaults are larger)
+SMALL = {"width": 0.20, "height": 0.15, "thickness": 0.04}
+
 TOP_PUSH = """start: {shape: rectangle}
 duration: 5.6
 impulses:

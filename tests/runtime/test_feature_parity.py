@@ -1,0 +1,66 @@
+"""The rule files' computed features reproduce the old hard-coded Python ones exactly.
+
+The geometric features (corner and box-corner distances, the hypotenuse's distance and
+angle, quadrant, side, previous side, normal angle) used to be Python that named the
+rectangle's and the triangle's corners; they are now definitions in rules/features.nudge.
+On a few thousand random impulses over the four paper families, random sizes, centres,
+points, forces and previous impulses, every feature must come out as it did.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path as FilePath
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from nudge.runtime.features import compute_features
+from nudge.runtime.paths import Path
+
+sys.path.insert(0, str(FilePath(__file__).resolve().parents[1]))
+from reference import legacy_features  # noqa: E402
+
+FAMILIES = ("rectangle", "triangle", "cross", "pick")
+N = 2400
+
+
+def random_case(rng: np.random.Generator):
+    family = FAMILIES[rng.integers(len(FAMILIES))]
+    params = {"width": rng.uniform(0.10, 0.40), "height": rng.uniform(0.08, 0.30),
+              "thickness": rng.uniform(0.02, 0.15)}
+    center = rng.uniform(-0.05, 0.05, 2)
+    path = Path.from_family(family, params, center=center)
+    on = path.point_at(rng.uniform(0, path.length))
+    point = on + rng.normal(0, 0.015, 2)
+    angle = rng.uniform(-np.pi, np.pi)
+    force = rng.uniform(3, 40) * np.array([np.cos(angle), np.sin(angle)])
+    direction = path.tangent_at_point(point) * (1 if path.closed else rng.choice([-1, 1]))
+    return path, point, force, direction
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_computed_features_equal_the_old_python_on_random_impulses(seed):
+    rng = np.random.default_rng(seed)
+    previous_old = previous_new = None
+    compared = 0
+    for _ in range(N // 3):
+        path, point, force, direction = random_case(rng)
+        kwargs = {"duration": 0.3, "t_start": 10.0}
+        old = legacy_features.compute_features(point, force, direction, path,
+                                               previous=previous_old, **kwargs)
+        new = compute_features(point, force, direction, path, previous=previous_new, **kwargs)
+        for name, value in old.items():
+            got = new[name]
+            if isinstance(value, str):
+                assert got == value, (name, path, point, force)
+            else:
+                assert got == pytest.approx(value, rel=1e-12, abs=1e-9), (name, path, point)
+            compared += 1
+        keep = rng.random() < 0.7  # the next impulse has a previous one, or none
+        previous_old = SimpleNamespace(features=old, mean_force=force, t_end=9.0) if keep \
+            else None
+        previous_new = SimpleNamespace(features=new, mean_force=force, t_end=9.0) if keep \
+            else None
+    assert compared >= N // 3 * 19
