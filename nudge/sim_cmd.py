@@ -24,6 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.replay import run_script
     from nudge.sim.script import ScriptError, load_script
 
@@ -45,10 +46,20 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as error:
         print(f"nudge sim: {args.script}: {error}", file=sys.stderr)
         return 1
+    except RuleRuntimeError as error:  # before the run started: nothing to keep
+        print(_rule_error(error), file=sys.stderr)
+        return 1
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 2
     _summarise(result)
+    if result.error is not None:  # a rule file stopped the run: keep what it recorded
+        print(_rule_error(result.error), file=sys.stderr)
+        if args.out is not None:
+            result.write(args.out)
+            print(f"wrote the run so far to {args.out / 'events.jsonl'} and "
+                  f"{args.out / 'trace.csv'}", file=sys.stderr)
+        return 1
     if args.out is not None:
         result.write(args.out)
         print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
@@ -64,11 +75,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rule_error(error) -> str:
+    """`path:line:col: message` and the declaration's line, as `nudge check` shows it."""
+    text = f"nudge sim: the run stopped: {error.render()}"
+    span = error.span
+    if span is not None:
+        try:
+            line = Path(span.path).read_text(encoding="utf-8").splitlines()[span.line - 1]
+        except (OSError, IndexError, UnicodeDecodeError):
+            return text
+        text += f"\n{span.line:>4} | {line}"
+    return text
+
+
 def _summarise(result) -> None:
     events = result.events
     start = events.of_kind("start")[0]
     end = events.of_kind("end")[0]
-    print(f"{start['shape']} -> {end['shape']} in {result.script.duration:g} s "
+    print(f"{start['shape']} -> {end['shape']} in {end['t']:g} s "
           f"({start['backend']} backend, seed {start['seed']})")
     for event in events.events:
         if event["kind"] == "shape":

@@ -139,6 +139,8 @@ def _unused(program: Program) -> list[Diagnostic]:
     for feature in list(program.features.values()):
         if feature.name in used_features and feature.rate_of:
             used_features.add(feature.rate_of)
+        if feature.name in used_features and feature.previous_of:
+            used_features.add(feature.previous_of)  # `X against previous` reads X
     out = []
     for feature in program.features.values():
         if feature.name not in used_features:

@@ -42,7 +42,8 @@ class UnknownFamilyError(KeyError, ValueError):
 
 
 class RuleRuntimeError(RuntimeError):
-    """Something a rule file declared failed at run time; `span` points at the declaration."""
+    """Something a rule file declared failed at run time (a family that cannot be drawn at
+    values the checker's grid did not try); `span` points at the declaration."""
 
     def __init__(self, message: str, span=None):
         super().__init__(message)
@@ -307,7 +308,12 @@ class FamilyCatalog:
                 low, high = self.parameters[name].bounds
                 value = min(max(value, low), high)
             used[name] = float(value)
-        used = self.get(family).clamp(used)
+        fam = self.get(family)
+        try:
+            used = fam.clamp(used)
+        except (ArithmeticError, ValueError) as error:
+            raise RuleRuntimeError(f"family '{family}': a limit cannot be computed at "
+                                   f"{_values(used)}: {error}", fam.decl.name.span) from None
         moved = {name: (float(asked[name]), used[name]) for name in used
                  if not math.isclose(asked[name], used[name], rel_tol=0.0, abs_tol=1e-12)}
         return PathParams(used), moved
@@ -324,15 +330,20 @@ class FamilyCatalog:
             try:
                 drawing = fam.draw(key[1])
             except DrawError as error:
-                raise RuleRuntimeError(f"family '{family}' cannot be drawn: {error}",
-                                       error.span) from None
+                raise RuleRuntimeError(f"family '{family}' cannot be drawn at "
+                                       f"{_values(key[1])}: {error}", error.span) from None
             except (ArithmeticError, ValueError) as error:
-                raise RuleRuntimeError(f"family '{family}' cannot be drawn: {error}",
+                raise RuleRuntimeError(f"family '{family}' cannot be drawn at "
+                                       f"{_values(key[1])}: {error}",
                                        fam.decl.name.span) from None
             if len(self._paths) > 256:
                 self._paths.clear()
             path = self._paths[key] = Path.from_drawing(drawing, key[1], center=c)
         return path
+
+
+def _values(params: Mapping[str, float]) -> str:
+    return ", ".join(f"{name} = {value:.6g} m" for name, value in sorted(params.items()))
 
 
 @cache

@@ -8,6 +8,7 @@ shapes or parameters exist: they come from the rule files and the path registry.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +18,7 @@ from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.network import Network
-from nudge.runtime.paths import FamilyCatalog
+from nudge.runtime.paths import FamilyCatalog, RuleRuntimeError
 from nudge.runtime.preprocessing import TrackballPreprocessor
 from nudge.runtime.utility_agents import TRACKBALL
 
@@ -52,6 +53,7 @@ class RunResult:
     trace: TraceRecorder
     network: Network
     backend: object
+    error: RuleRuntimeError | None = None  # set when a rule file stopped the run early
 
     def write(self, out_dir: Path) -> None:
         write_run(out_dir, self.events, self.trace)
@@ -138,16 +140,23 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     return Session(script, events, network, plant, operator, recorder, traj)
 
 
+def _did_you_mean(word: str, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
 def _check_start(script: Script, catalog: FamilyCatalog) -> None:
     """The script's start against what the rule files declare, naming the field."""
     start = script.start
     problems = []
     if start.shape not in catalog.names():
-        problems.append(f"start.shape: unknown family '{start.shape}'; the rules declare: "
+        problems.append(f"start.shape: unknown family '{start.shape}'"
+                        f"{_did_you_mean(start.shape, catalog.names())}; the rules declare: "
                         f"{', '.join(sorted(catalog.names()))}")
     for name in start.params:
         if name not in catalog.parameters:
-            problems.append(f"start.{name}: no such parameter; the rules declare: "
+            problems.append(f"start.{name}: no such parameter"
+                            f"{_did_you_mean(name, catalog.parameters)}; the rules declare: "
                             f"{', '.join(sorted(catalog.parameters))}")
     if problems:
         raise ScriptError("invalid script\n" + "\n".join(problems))
@@ -156,7 +165,14 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
                seed: int | None = None, rules: Path | None = None) -> RunResult:
     session = assemble(script, base=base, backend=backend, seed=seed, rules=rules)
-    session.network.run_until(script.duration)
+    try:
+        session.network.run_until(script.duration)
+    except RuleRuntimeError as error:
+        t = session.network.scheduler.now
+        session.events("run_stopped", {"t": t, "error": error.render()})
+        result = session.finish(t)
+        result.error = error
+        return result
     return session.finish(script.duration)
 
 

@@ -1,15 +1,20 @@
 """The examples in docs/language.md are checked against the real implementation.
 
-- Every fenced block marked ```nudge is written to a temporary file next to a copy of the
-  shipped rules/features.nudge (so that it can `use "features.nudge"`) and checked with
-  `nudge.dsl.check_paths`. It must check with no errors, unless its first line is a comment
-  `# error: CODE`, in which case that code must be reported.
-- A block whose first line is `# rules/NAME.nudge` is a file meant for the rules folder: it is
-  also added to a copy of the shipped rules, and the whole folder must then check with no
-  errors and no warnings (as `nudge check --strict rules/` would).
-- The ```pycon blocks are run as doctests in a temporary folder holding that copy as `rules/`,
-  which is what the tutorial's "from the repository root" means. The blocks of one section
-  (`## ...`) are one session: later blocks see the names earlier ones defined.
+- Every fenced block marked ```nudge is written to a temporary file next to copies of the
+  shipped rules/features.nudge, families.nudge and parameters.nudge (so that it can `use`
+  them) and checked with `nudge.dsl.check_paths`. It must check with no errors, unless its
+  first line is a comment `# error: CODE`, in which case that code must be reported.
+- A block (```nudge or ```yaml) whose first line is a comment naming a file in a folder,
+  `# myshapes/hexagon.nudge`, is a file of the tutorial's own rules folder. The tutorial
+  folder is built as the tutorial says: a copy of every shipped `*.nudge` file, plus those
+  blocks written out verbatim. It must check with no errors (and its own files with no
+  warnings either), and the `$ nudge sim ... --rules ...` command the tutorial shows is run
+  in it: it must exit 0, draw the figure, print what the page shows, and switch the path to
+  the family the tutorial declares.
+- The ```pycon blocks are run as doctests in a temporary folder holding a copy of the shipped
+  rules as `rules/` and the tutorial folder, which is what the tutorial's "from the folder
+  that holds myshapes/" means. The blocks of one section (`## ...`) are one session: later
+  blocks see the names earlier ones defined.
 - The reference tables name every diagnostic code, unit, membership shape and agent setting
   that the implementation has, so that the page cannot silently fall behind the code.
 """
@@ -17,14 +22,19 @@
 from __future__ import annotations
 
 import doctest
+import json
 import re
+import shlex
 import shutil
 from pathlib import Path
 
 import pytest
 
+from nudge.cli import main
 from nudge.dsl import CODES, check_paths
 from nudge.dsl.check_agents import SETTINGS
+from nudge.dsl.check_families import FAMILY_SETTINGS
+from nudge.dsl.expressions import FUNCTIONS, PRIMITIVES, RELATIONS
 from nudge.dsl.fuzzy import SHAPES
 from nudge.dsl.units import UNIT_SYMBOLS
 from nudge.rules import rules_dir
@@ -32,7 +42,17 @@ from nudge.rules import rules_dir
 DOC = Path(__file__).resolve().parents[2] / "docs" / "language.md"
 FENCE = re.compile(r"^```(\w*)\s*$")
 EXPECT = re.compile(r"^#\s*error:\s*([EW]\d{3})\s*$")
-RULES_FILE = re.compile(r"^#\s*rules/(\w+\.nudge)\s*$")
+FILE_MARK = re.compile(r"^#\s*([\w-]+/[\w.-]+\.(?:nudge|yaml))\s*$")
+FAMILY = re.compile(r"^family\s+(\w+)", re.MULTILINE)
+SHARED = ("features.nudge", "families.nudge", "parameters.nudge")
+# how the page writes each geometric primitive (F a family, S one of its segments, X a feature)
+PRIMITIVE_FORMS = {
+    "distance_corner": "distance to corner of F", "distance_segment": "distance to segment F.S",
+    "distance_path": "distance to F", "angle_segment": "angle to segment F.S",
+    "angle_normal": "angle from normal of F", "length_nearest": "length of nearest segment of F",
+    "nearest_corner": "nearest corner of F", "nearest_segment": "nearest segment of F",
+    "against_previous": "X against previous",
+}
 
 
 def blocks(language: str) -> list[tuple[int, str]]:
@@ -69,23 +89,58 @@ def first_line(text: str) -> str:
     return text.splitlines()[0].strip() if text.strip() else ""
 
 
-def rules_files() -> dict[str, str]:
-    """The blocks that are meant to be files of the rules folder, by file name."""
+def tutorial_files() -> dict[str, str]:
+    """The blocks that are files of the tutorial's folder, by path ('myshapes/x.nudge')."""
     out = {}
-    for _, text in blocks("nudge"):
-        match = RULES_FILE.match(first_line(text))
-        if match:
-            out[match.group(1)] = text
+    for language in ("nudge", "yaml"):
+        for _, text in blocks(language):
+            match = FILE_MARK.match(first_line(text))
+            if match:
+                out[match.group(1)] = text
     return out
 
 
-def shipped_rules_copy(folder: Path) -> Path:
-    """A copy of the shipped rule files, plus the page's rules-folder blocks."""
-    target = folder / "rules"
-    shutil.copytree(rules_dir(), target, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
-    for name, text in rules_files().items():
-        (target / name).write_text(text, encoding="utf-8")
+def tutorial_folder_name() -> str:
+    folders = {path.split("/")[0] for path in tutorial_files()}
+    assert len(folders) == 1, f"the tutorial's files should be in one folder, got {folders}"
+    return folders.pop()
+
+
+def tutorial_copy(root: Path) -> Path:
+    """The tutorial's folder under `root`, made as the tutorial says: every shipped rule file
+    copied in, then the page's files written next to them."""
+    target = root / tutorial_folder_name()
+    target.mkdir()
+    for rule_file in sorted(rules_dir().glob("*.nudge")):
+        shutil.copy(rule_file, target / rule_file.name)
+    for path, text in tutorial_files().items():
+        (root / path).write_text(text, encoding="utf-8")
     return target
+
+
+def tutorial_family() -> str:
+    """The family the tutorial's rule file declares."""
+    names = [name for path, text in tutorial_files().items() if path.endswith(".nudge")
+             for name in FAMILY.findall(text)]
+    assert len(names) == 1, f"the tutorial should declare one family, got {names}"
+    return names[0]
+
+
+def shown_runs() -> list[tuple[list[str], list[str]]]:
+    """Each `$ nudge sim ... --rules ...` of the page's text blocks: the arguments after
+    `nudge`, and the output lines shown under it (up to the next `$` line)."""
+    runs = []
+    for _, text in blocks("text"):
+        lines = text.splitlines()
+        for i, line in enumerate(lines):
+            if line.startswith("$ nudge sim ") and "--rules" in line:
+                shown = []
+                for after in lines[i + 1:]:
+                    if after.startswith("$"):
+                        break
+                    shown.append(after.rstrip())
+                runs.append((shlex.split(line[2:])[1:], shown))
+    return runs
 
 
 def render(result) -> str:
@@ -99,13 +154,17 @@ SESSIONS = sessions()
 def test_the_page_has_examples():
     assert len(NUDGE_BLOCKS) >= 20
     assert SESSIONS
-    assert rules_files(), "the tutorial's final file should be marked '# rules/NAME.nudge'"
+    files = tutorial_files()
+    assert any(p.endswith(".nudge") for p in files) and any(p.endswith(".yaml") for p in files), (
+        "the tutorial's rule file and script should be marked '# FOLDER/NAME.nudge' and "
+        f"'# FOLDER/NAME.yaml', got {sorted(files)}")
+    assert len(shown_runs()) == 1, "the tutorial should show one `$ nudge sim ... --rules ...`"
 
 
 @pytest.mark.parametrize(("line", "text"), NUDGE_BLOCKS,
                          ids=[f"line{line}" for line, _ in NUDGE_BLOCKS])
 def test_nudge_block_checks_as_documented(tmp_path, line, text):
-    for shared in ("features.nudge", "families.nudge", "parameters.nudge"):
+    for shared in SHARED:
         shutil.copy(rules_dir() / shared, tmp_path / shared)
     path = tmp_path / "example.nudge"
     path.write_text(text, encoding="utf-8")
@@ -119,14 +178,42 @@ def test_nudge_block_checks_as_documented(tmp_path, line, text):
         assert not result.errors, f"docs/language.md:{line}: unexpected errors:\n{render(result)}"
 
 
-def test_rules_folder_blocks_keep_the_shipped_rules_clean(tmp_path):
-    result = check_paths([shipped_rules_copy(tmp_path)])
-    assert result.diagnostics == [], render(result)
+def test_the_tutorial_folder_checks_clean(tmp_path):
+    folder = tutorial_copy(tmp_path)
+    result = check_paths([folder])
+    assert not result.errors, render(result)
+    own = {(tmp_path / p).resolve() for p in tutorial_files() if p.endswith(".nudge")}
+    mine = [d for d in result.diagnostics if d.span.path.resolve() in own]
+    assert mine == [], "\n".join(d.render(result.sources.get(d.span.path)) for d in mine)
+    for path in own:  # `nudge check --strict myshapes/hexagon.nudge`, as the page shows
+        alone = check_paths([path])
+        assert alone.diagnostics == [], render(alone)
+
+
+def test_the_tutorial_run_switches_to_the_new_family(tmp_path, monkeypatch, capsys):
+    tutorial_copy(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    [(args, shown)] = shown_runs()
+    assert args[:1] == ["sim"] and "--backend" in args and "--out" in args, args
+    assert args[args.index("--backend") + 1] == "kinematic", "the tutorial's run should be fast"
+    assert main(args) == 0, capsys.readouterr().err
+    printed = [line.rstrip() for line in capsys.readouterr().out.splitlines()]
+    missing = [line for line in shown if line and line not in printed]
+    assert not missing, f"the page shows {missing}, the run printed:\n" + "\n".join(printed)
+    out = tmp_path / args[args.index("--out") + 1]
+    assert (out / "figure.png").is_file()
+    events = [json.loads(line) for line in
+              (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
+    family = tutorial_family()
+    assert family in events[0]["families"] and family in events[0]["family_colors"]
+    assert [e["to"] for e in events if e["kind"] == "shape"] == [family]
 
 
 @pytest.mark.parametrize(("title", "session"), SESSIONS, ids=[title for title, _ in SESSIONS])
 def test_python_examples_run_as_shown(tmp_path, monkeypatch, title, session):
-    shipped_rules_copy(tmp_path)
+    shutil.copytree(rules_dir(), tmp_path / "rules",
+                    ignore=shutil.ignore_patterns("*.py", "__pycache__"))
+    tutorial_copy(tmp_path)
     monkeypatch.chdir(tmp_path)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     names: dict = {}
@@ -152,6 +239,10 @@ def table_rows() -> set[str]:
     ("diagnostic code", sorted(CODES)),
     ("unit", list(UNIT_SYMBOLS)),
     ("agent setting", list(SETTINGS)),
+    ("family setting", list(FAMILY_SETTINGS)),
+    ("function", list(FUNCTIONS)),
+    ("relation of 'X against previous'", list(RELATIONS)),
+    ("geometric primitive", [PRIMITIVE_FORMS.get(p, p) for p in PRIMITIVES]),
 ])
 def test_reference_tables_cover_the_implementation(what, names):
     missing = [name for name in names if name not in table_rows()]

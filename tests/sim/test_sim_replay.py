@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import re
+
 import pytest
 
 from nudge.cli import main
-from nudge.sim.replay import run_script
+from nudge.sim.replay import assemble, run_script
 from nudge.sim.script import ScriptError, load_script, parse_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -111,13 +113,23 @@ def test_removing_the_confusion_agent_degrades_gracefully():
     ("start: {shape: rectangle}\nduration: 5\nimpulses: [{force: [1, 2, 3], at: 1}]\n",
      "impulses.0.force"),
     ("start: {shape: rectangle}\nduration: 5\nimpulses: [{force: [1, 2]}]\n", "impulses.0"),
-    ("start: {shape: rectangle, widht: 0.3}\nduration: 5\n", "start.widht"),
     ("duration: 5\n", "start"),
-    ("start: {shape: hexagon}\nduration: 5\n", "start.shape"),
+    ("start: {shape: rectangle, width: -0.3}\nduration: 5\n", "start"),
 ])
 def test_a_bad_script_names_the_field(text, field):
     with pytest.raises(ScriptError, match=rf"(?m)^{field}: "):
         parse_script(text)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("start: {shape: rectangle, widht: 0.3}\nduration: 5\n",
+     "start.widht: no such parameter; did you mean 'width'?"),
+    ("start: {shape: hexagn}\nduration: 5\n", "start.shape: unknown family 'hexagn'"),
+])
+def test_a_start_the_rules_do_not_declare_names_the_field(text, message):
+    """Which families and parameters exist is the rule files' to say: checked on assembly."""
+    with pytest.raises(ScriptError, match=re.escape(message)):
+        assemble(parse_script(text), backend="kinematic")
 
 
 def test_nudge_sim_reports_a_bad_script_with_exit_1(tmp_path, capsys):
