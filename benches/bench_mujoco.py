@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 
 from nudge.runtime.carttraj import CartTraj
-from nudge.runtime.paths import family_names
+from nudge.runtime.paths import shipped_catalog
 from nudge.sim import replay
 from nudge.sim.model import HOME_Q, load_model, reset_to
 from nudge.sim.script import parse_script
@@ -56,7 +56,7 @@ def run(text: str):
 
 def tracking(laps: int) -> list[dict]:
     rows = []
-    for family in family_names():
+    for family in shipped_catalog().names():
         period = CartTraj(family, width=0.30, height=0.20, thickness=0.06, period=8.0).period
         duration = 1.0 + laps * period
         result, wall = run(f"start: {{shape: {family}}}\nduration: {duration:.3f}\n")

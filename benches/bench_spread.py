@@ -3,7 +3,8 @@
 For each gesture of the paper (pull out on the hypotenuse for a rectangle, collapse a corner
 for a triangle, push corners in for a cross, lift the bottom for pick-and-place, push along a
 side or pull out on opposite sides for width and height, pull out across the arms for
-thickness), the bench replays a train of up to six impulses on the kinematic backend, over
+thickness), and of the shapes beyond it (diamond, ellipse), the bench replays a train of up
+to six impulses on the kinematic backend, over
 several path sizes, periods and operators (force, duration, aim and timing jittered by a
 seeded random operator), and reports per gesture: how often the intended change happened,
 how many impulses it took, and how often something else changed (a false reading).
@@ -100,6 +101,29 @@ def thicker(w, h, t):
             ((-(w + t) / 4, t / 2), (0.0, 1.0)), ((-t / 2, (h + t) / 4), (-1.0, 0.0))]
 
 
+def diamond_pulls(w, h, t):
+    """Straight out at the middles of adjacent sides, round the box."""
+    return [((-w / 2, 0.0), (-1.0, 0.0)), ((0.0, h / 2), (0.0, 1.0)),
+            ((w / 2, 0.0), (1.0, 0.0)), ((0.0, -h / 2), (0.0, -1.0))]
+
+
+def diamond_to_rect(w, h, t):
+    """Out at the middles of the diamond's sides, toward the box's corners."""
+    return [((w / 4, h / 4), tuple(_unit(w, h))), ((-w / 4, -h / 4), tuple(_unit(-w, -h)))]
+
+
+def round_corners(w, h, t):
+    """Across the corners, at right angles to the direction from the centre."""
+    return [((w / 2, h / 2), tuple(_unit(-h, w))), ((-w / 2, h / 2), tuple(_unit(-h, -w))),
+            ((-w / 2, -h / 2), tuple(_unit(h, -w))), ((w / 2, -h / 2), tuple(_unit(h, w)))]
+
+
+def ellipse_to_rect(w, h, t):
+    r = 2 ** -0.5
+    return [((r * w / 2, r * h / 2), tuple(_unit(w, h))),
+            ((-r * w / 2, -r * h / 2), tuple(_unit(-w, -h)))]
+
+
 def _shape_to(target):
     return lambda s: s["shapes"][:1] == [target] and not s["params"]
 
@@ -133,6 +157,15 @@ GESTURES = [
             _param("thickness", 1)),
     Gesture("thickness down (push in across the arms)", "cross", thinner,
             _param("thickness", -1)),
+    # beyond the paper: shapes written in rule files alone (rules/diamond.nudge, ellipse.nudge)
+    Gesture("rectangle -> diamond (pull out adjacent sides' middles)", "rectangle",
+            diamond_pulls, _shape_to("diamond")),
+    Gesture("diamond -> rectangle (pull out toward the box corners)", "diamond",
+            diamond_to_rect, _shape_to("rectangle")),
+    Gesture("rectangle -> ellipse (push across the corners)", "rectangle", round_corners,
+            _shape_to("ellipse")),
+    Gesture("ellipse -> rectangle (pull out toward the box corners)", "ellipse",
+            ellipse_to_rect, _shape_to("rectangle")),
 ]
 
 

@@ -7,11 +7,14 @@ unit or ','"), never lark's bare terminal names, and never a traceback.
 
 from __future__ import annotations
 
+import hashlib
+import os
 import re
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
+import lark
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
@@ -68,6 +71,18 @@ KEYWORDS = frozenset({
 })
 
 
+def _cache_file(grammar: str) -> str | bool:
+    """Where the built parser is kept between runs (building it is most of a cold load):
+    the user's cache folder, keyed by the grammar's text; no cache if that is not writable."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "nudge"
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    digest = hashlib.sha256(grammar.encode()).hexdigest()[:16]
+    return str(base / f"grammar-{digest}-lark{lark.__version__}.cache")
+
+
 @cache
 def _parser() -> Lark:
     grammar = files(__package__).joinpath("nudge.lark").read_text(encoding="utf-8")
@@ -77,6 +92,7 @@ def _parser() -> Lark:
         lexer="contextual",
         propagate_positions=True,
         maybe_placeholders=True,
+        cache=_cache_file(grammar),
     )
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from .lap_point import LapPoint
 from .laps import Lap, LapLimits
-from .paths import FamilyCatalog, PathParams, shipped_catalog
+from .paths import FamilyCatalog, Path, PathParams, shipped_catalog
 
 __all__ = ["CartTraj", "PathChange", "ISO_REDUCED_SPEED", "PERIOD_BOUNDS"]
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import cached_property
 
 import numpy as np
 
@@ -81,11 +82,11 @@ class Segment:
     end: np.ndarray
     s0: float = 0.0  # [m] arc length of `start` along the path
 
-    @property
+    @cached_property
     def length(self) -> float:
         return float(np.linalg.norm(self.end - self.start))
 
-    @property
+    @cached_property
     def direction(self) -> np.ndarray:
         """Unit vector from start to end (the direction of travel)."""
         return (self.end - self.start) / self.length

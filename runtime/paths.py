@@ -20,7 +20,7 @@ from functools import cache
 import numpy as np
 
 from nudge.dsl import Program, load_program
-from nudge.dsl.families import Drawing, DrawError, DrawnPiece, Family
+from nudge.dsl.families import DrawError, Drawing, DrawnPiece, Family
 
 from .geometry import Closest, Segment, SegmentKind, as_point
 
@@ -150,7 +150,11 @@ class Path:
         # edge arrays for vectorised closest-point queries
         self._starts, self._deltas = starts, ends - starts
         self._len2 = np.maximum(np.sum(self._deltas**2, axis=1), 1e-30)
-        self._last: tuple[tuple[float, float], Closest] | None = None
+        x, z = self.vertices[:, 0], self.vertices[:, 1]
+        self._area = 0.5 * float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+        # the last query point's closest point and distance to every edge: an impulse asks
+        # several questions of one point
+        self._last: tuple[tuple[float, float], Closest, np.ndarray] | None = None
 
     @classmethod
     def from_drawing(cls, drawing: Drawing, params: Mapping[str, float], *,
@@ -175,8 +179,7 @@ class Path:
     @property
     def signed_area(self) -> float:
         """Shoelace area of the vertex polygon: positive when counter-clockwise."""
-        x, z = self.vertices[:, 0], self.vertices[:, 1]
-        return 0.5 * float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+        return self._area
 
     def _segment_at(self, s: float) -> tuple[Segment, float]:
         s = s % self.length if self.closed else float(np.clip(s, 0.0, self.length))
@@ -194,20 +197,24 @@ class Path:
         """Unit direction of travel at arc length `s` (outbound for open paths)."""
         return self._segment_at(s)[0].direction
 
-    def closest(self, point: object) -> Closest:
-        """The closest point of the path to `point`, and its arc length (first edge on ties)."""
+    def _query(self, point: object) -> tuple[Closest, np.ndarray]:
         p = as_point(point)
         key = (float(p[0]), float(p[1]))
         if self._last is not None and self._last[0] == key:
-            return self._last[1]
+            return self._last[1], self._last[2]
         u = np.clip(np.sum((p - self._starts) * self._deltas, axis=1) / self._len2, 0.0, 1.0)
         on = self._starts + u[:, None] * self._deltas
         d = np.hypot(*(p - on).T)
-        i = int(np.argmax(d <= d.min() + 1e-12))  # ties (beyond a corner) to the first edge
+        i = _first_nearest(d)
         seg = self.segments[i]
         best = Closest(on[i], seg.s0 + float(u[i]) * seg.length, float(d[i]), i)
-        self._last = (key, best)
-        return best
+        self._last = (key, best, d)
+        return best, d
+
+    def closest(self, point: object) -> Closest:
+        """The closest point of the path to `point`, and its arc length (first edge on ties:
+        a point beyond a corner is as near to both of its edges)."""
+        return self._query(point)[0]
 
     def distance(self, point: object) -> float:
         """[m] from `point` to the nearest point of the path."""
@@ -224,15 +231,16 @@ class Path:
     def nearest_named_piece(self, point: object) -> DrawnPiece:
         """The named segment nearest to `point`; a tie (a point beyond a corner is as near
         to both of its segments) goes to the segment the family names first."""
-        return min((p for p in self.pieces if p.name is not None),
-                   key=lambda p: (self.piece_distance(p, point)[0], p.order))
+        named = [(self.piece_distance(p, point)[0], p.order, p) for p in self.pieces
+                 if p.name is not None]
+        best = min(d for d, _, _ in named)
+        return min((order, p) for d, order, p in named if d <= best + TIE)[1]
 
     def piece_distance(self, piece: DrawnPiece, point: object) -> tuple[float, Segment]:
         """[m] from `point` to a declared segment, and that segment's edge nearest to it."""
-        p = as_point(point)
-        edges = self.segments[piece.first:piece.first + piece.count]
-        best = min(edges, key=lambda seg: seg.distance(p))
-        return best.distance(p), best
+        d = self._query(point)[1][piece.first:piece.first + piece.count]
+        i = _first_nearest(d)
+        return float(d[i]), self.segments[piece.first + i]
 
     def segment_kind(self, point: object) -> SegmentKind:
         """Orientation of the declared segment nearest to `point` (curved for an arc)."""
@@ -266,6 +274,13 @@ class Path:
     def nearest_corner(self, point: object) -> int:
         """Index (into `corners` and `corner_names`) of the corner nearest to `point`."""
         return int(np.argmin(np.linalg.norm(self.corners - as_point(point), axis=1)))
+
+
+TIE = 1e-12  # [m] distances closer than this are a tie, decided by order
+
+
+def _first_nearest(distances: np.ndarray) -> int:
+    return int(np.argmax(distances <= distances.min() + TIE))
 
 
 class FamilyCatalog:

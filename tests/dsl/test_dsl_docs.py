@@ -5,18 +5,21 @@
   them) and checked with `nudge.dsl.check_paths`. It must check with no errors, unless its
   first line is a comment `# error: CODE`, in which case that code must be reported.
 - A block (```nudge or ```yaml) whose first line is a comment naming a file in a folder,
-  `# myshapes/hexagon.nudge`, is a file of the tutorial's own rules folder. The tutorial
-  folder is built as the tutorial says: a copy of every shipped `*.nudge` file, plus those
-  blocks written out verbatim. It must check with no errors (and its own files with no
-  warnings either), and the `$ nudge sim ... --rules ...` command the tutorial shows is run
-  in it: it must exit 0, draw the figure, print what the page shows, and switch the path to
-  the family the tutorial declares.
+  `# myshapes/hexagon.nudge`, is a file of the tutorial's own rules folder. The folder is
+  built as the tutorial says: a copy of every shipped `*.nudge` file, plus those blocks
+  written out verbatim. It must check with no errors (and the tutorial's files with no
+  warnings either). The page's `$ nudge sim ... --rules ...` commands are run with
+  `nudge.cli.main`: the tutorial's own (kinematic backend) must exit 0, print what the page
+  shows, draw figure.png and record a `shape` event to the family the tutorial declares; a
+  shipped example run with the tutorial's folder must print what the page shows, and the
+  same as with the shipped rules.
 - The ```pycon blocks are run as doctests in a temporary folder holding a copy of the shipped
-  rules as `rules/` and the tutorial folder, which is what the tutorial's "from the folder
+  rules as `rules/` and the tutorial's folder, which is what the tutorial's "from the folder
   that holds myshapes/" means. The blocks of one section (`## ...`) are one session: later
   blocks see the names earlier ones defined.
-- The reference tables name every diagnostic code, unit, membership shape and agent setting
-  that the implementation has, so that the page cannot silently fall behind the code.
+- The reference tables name every diagnostic code, unit, membership shape, agent setting,
+  family setting, function, geometric primitive and relation of `X against previous` that
+  the implementation has, so that the page cannot silently fall behind the code.
 """
 
 from __future__ import annotations
@@ -39,7 +42,8 @@ from nudge.dsl.fuzzy import SHAPES
 from nudge.dsl.units import UNIT_SYMBOLS
 from nudge.rules import rules_dir
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "language.md"
+ROOT = Path(__file__).resolve().parents[2]
+DOC = ROOT / "docs" / "language.md"
 FENCE = re.compile(r"^```(\w*)\s*$")
 EXPECT = re.compile(r"^#\s*error:\s*([EW]\d{3})\s*$")
 FILE_MARK = re.compile(r"^#\s*([\w-]+/[\w.-]+\.(?:nudge|yaml))\s*$")
@@ -158,7 +162,7 @@ def test_the_page_has_examples():
     assert any(p.endswith(".nudge") for p in files) and any(p.endswith(".yaml") for p in files), (
         "the tutorial's rule file and script should be marked '# FOLDER/NAME.nudge' and "
         f"'# FOLDER/NAME.yaml', got {sorted(files)}")
-    assert len(shown_runs()) == 1, "the tutorial should show one `$ nudge sim ... --rules ...`"
+    assert shown_runs(), "the tutorial should show its `$ nudge sim ... --rules ...`"
 
 
 @pytest.mark.parametrize(("line", "text"), NUDGE_BLOCKS,
@@ -190,16 +194,27 @@ def test_the_tutorial_folder_checks_clean(tmp_path):
         assert alone.diagnostics == [], render(alone)
 
 
-def test_the_tutorial_run_switches_to_the_new_family(tmp_path, monkeypatch, capsys):
-    tutorial_copy(tmp_path)
-    monkeypatch.chdir(tmp_path)
-    [(args, shown)] = shown_runs()
-    assert args[:1] == ["sim"] and "--backend" in args and "--out" in args, args
-    assert args[args.index("--backend") + 1] == "kinematic", "the tutorial's run should be fast"
-    assert main(args) == 0, capsys.readouterr().err
-    printed = [line.rstrip() for line in capsys.readouterr().out.splitlines()]
+def run_as_shown(args: list[str], capsys) -> list[str]:
+    """Run `nudge ARGS` and return its output lines; it must exit 0."""
+    code = main(args)
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    return [line.rstrip() for line in out.splitlines()]
+
+
+def assert_shows(shown: list[str], printed: list[str]) -> None:
     missing = [line for line in shown if line and line not in printed]
     assert not missing, f"the page shows {missing}, the run printed:\n" + "\n".join(printed)
+
+
+def test_the_tutorial_run_switches_to_the_new_family(tmp_path, monkeypatch, capsys):
+    folder = tutorial_copy(tmp_path).name
+    monkeypatch.chdir(tmp_path)
+    [(args, shown)] = [run for run in shown_runs() if run[0][1].startswith(folder + "/")]
+    assert args[0] == "sim" and "--backend" in args and "--out" in args, args
+    assert args[args.index("--backend") + 1] == "kinematic", "the tutorial's run should be fast"
+    assert args[args.index("--rules") + 1] == folder
+    assert_shows(shown, run_as_shown(args, capsys))
     out = tmp_path / args[args.index("--out") + 1]
     assert (out / "figure.png").is_file()
     events = [json.loads(line) for line in
@@ -207,6 +222,21 @@ def test_the_tutorial_run_switches_to_the_new_family(tmp_path, monkeypatch, caps
     family = tutorial_family()
     assert family in events[0]["families"] and family in events[0]["family_colors"]
     assert [e["to"] for e in events if e["kind"] == "shape"] == [family]
+
+
+def test_the_new_agent_leaves_the_shipped_examples_alone(tmp_path, monkeypatch, capsys):
+    """The page's runs of shipped examples with the tutorial's folder print what it shows,
+    and what they print with the shipped rules."""
+    folder = tutorial_copy(tmp_path).name
+    monkeypatch.chdir(tmp_path)
+    others = [run for run in shown_runs() if not run[0][1].startswith(folder + "/")]
+    assert others, "the tutorial should show a shipped example run with its folder"
+    for args, shown in others:
+        args = [str(ROOT / arg) if arg.startswith("examples/") else arg for arg in args]
+        with_folder = run_as_shown(args, capsys)
+        assert_shows(shown, with_folder)
+        at = args.index("--rules")
+        assert with_folder == run_as_shown(args[:at] + args[at + 2:], capsys)
 
 
 @pytest.mark.parametrize(("title", "session"), SESSIONS, ids=[title for title, _ in SESSIONS])

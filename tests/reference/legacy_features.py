@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from nudge.runtime.geometry import Segment, line_angle_deg, signed_angle_deg
+from nudge.runtime.geometry import line_angle_deg, signed_angle_deg
+
+from .legacy_paths import Path, Segment
 
 FEATURE_NAMES = (
     "velocity_angle", "radial_angle", "vertical_angle", "magnitude", "duration",
@@ -69,9 +71,16 @@ def side_relation(side: str, previous: str | None) -> str:
     return "opposite" if _OPPOSITE[side] == previous else "adjacent"
 
 
+def legacy_path(path) -> Path:
+    """The old `Path` through the same corners as a new one (all of whose vertices are
+    corners: the paper's four families)."""
+    return Path(path.vertices, closed=path.closed, family=path.family, params=path.params,
+                center=path.center, dwell_fraction=path.dwell_fraction)
+
+
 def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray,
                      path: Path, *, duration: float, t_start: float,
-                     previous: Impulse | None) -> dict[str, float | str]:
+                     previous) -> dict[str, float | str]:
     """FEATURE_NAMES and EXTRA_FEATURE_NAMES for one impulse.
 
     `previous` is None when there is no previous impulse within the memory window.

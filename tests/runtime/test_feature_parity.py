@@ -48,7 +48,8 @@ def test_computed_features_equal_the_old_python_on_random_impulses(seed):
     for _ in range(N // 3):
         path, point, force, direction = random_case(rng)
         kwargs = {"duration": 0.3, "t_start": 10.0}
-        old = legacy_features.compute_features(point, force, direction, path,
+        old = legacy_features.compute_features(point, force, direction,
+                                               legacy_features.legacy_path(path),
                                                previous=previous_old, **kwargs)
         new = compute_features(point, force, direction, path, previous=previous_new, **kwargs)
         for name, value in old.items():

@@ -11,7 +11,6 @@ from nudge.runtime.paths import (
     FamilyCatalog,
     Path,
     PathParams,
-    UnknownFamilyError,
     shipped_catalog,
 )
 

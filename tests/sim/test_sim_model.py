@@ -106,3 +106,16 @@ def test_named_parts_and_limits(arm):
     assert np.all(m.geom_contype == 0) and np.all(m.geom_conaffinity == 0)
     with pytest.raises(KeyError, match="valid sites"):
         site_id(m, "no_such_site")
+
+
+
+def test_the_box_checked_above_holds_the_rule_files_workspace():
+    """`nudge check` keeps every family inside the workspace the rule files declare; the arm's
+    side of that promise is the reachability and conditioning check above, on PATH_BOX."""
+    from nudge.runtime.paths import shipped_catalog
+
+    workspace = shipped_catalog().program.workspace
+    w, h = PATH_BOX
+    assert workspace is not None
+    assert -w / 2 <= workspace.x[0] < workspace.x[1] <= w / 2
+    assert -h / 2 <= workspace.z[0] < workspace.z[1] <= h / 2
