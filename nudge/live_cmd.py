@@ -178,6 +178,7 @@ class ViewerForce:
 
 def run(args: argparse.Namespace) -> int:
     from nudge.dsl import NudgeError
+    from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.script import ScriptError
 
     if args.script is not None and not args.script.is_file():
@@ -204,6 +205,9 @@ def run(args: argparse.Namespace) -> int:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
         return 1
+    except RuleRuntimeError as error:
+        print(f"nudge live: {error.render()}", file=sys.stderr)
+        return 1
     except (KeyError, ValueError, FileNotFoundError) as error:
         message = error.args[0] if isinstance(error, KeyError) and error.args else error
         print(f"nudge live: {message}", file=sys.stderr)
@@ -213,6 +217,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _session(args, network, backend, log, recorder) -> int:
     import mujoco.viewer
+
+    from nudge.runtime.paths import RuleRuntimeError
 
     drag = ViewerForce(backend, stiffness=args.drag_stiffness, mode=args.drag)
     before = set(threading.enumerate())
@@ -228,6 +234,7 @@ def _session(args, network, backend, log, recorder) -> int:
           "then Ctrl+right-drag to nudge it; close the window (or Ctrl+C) to stop.",
           flush=True)
     sim_t, wall0 = 0.0, time.perf_counter()
+    stopped = None
     try:
         with viewer:
             while viewer.is_running() and (args.duration is None or sim_t < args.duration):
@@ -246,6 +253,11 @@ def _session(args, network, backend, log, recorder) -> int:
                     time.sleep(pause)
     except KeyboardInterrupt:
         pass
+    except RuleRuntimeError as error:  # a rule file failed: stop, and keep what was recorded
+        stopped = error
+        sim_t = network.scheduler.now
+        log("run_stopped", {"t": sim_t, "error": error.render()})
+        print(f"nudge live: the run stopped: {error.render()}", file=sys.stderr, flush=True)
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
     final = network.carttraj.traj
@@ -258,4 +270,4 @@ def _session(args, network, backend, log, recorder) -> int:
 
         write_run(args.out, log, recorder)
         print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
-    return 0
+    return 1 if stopped is not None else 0

@@ -21,6 +21,7 @@ from nudge.dsl import Feature, Program
 from nudge.dsl.units import ANGLE
 
 from .geometry import line_angle_deg, signed_angle_deg
+from .paths import RuleRuntimeError
 
 if TYPE_CHECKING:
     from .impulses import Impulse
@@ -107,8 +108,9 @@ class GeometricFeatures:
         drawn: dict[str | None, Path] = {None: path}
 
         def family_path(name: str | None) -> Path:
-            if name not in drawn:
-                drawn[name] = self.catalog.path(name, path.params, center=path.center)
+            if name not in drawn:  # with that family's own limits (the cross's thickness)
+                params, _ = self.catalog.clamp(name, path.params)
+                drawn[name] = self.catalog.path(name, params, center=path.center)
             return drawn[name]
 
         def geometry(key: tuple) -> float | str:
@@ -138,8 +140,8 @@ class GeometricFeatures:
         for name, feature in self.features.items():
             try:
                 value = feature.definition(path.params, geometry)
-            except (ArithmeticError, ValueError, KeyError):
-                value = None
+            except (ArithmeticError, ValueError, KeyError, RuleRuntimeError):
+                value = None  # a family that cannot be drawn here: the rules that read it rest
             if isinstance(value, float) and not math.isfinite(value):
                 # a distance to nothing (a family without corners): as far as the domain goes
                 value = feature.domain[1] if value > 0 and feature.domain else None
@@ -161,7 +163,8 @@ class GeometricFeatures:
             if np.allclose(pa, -pb, atol=1e-9):
                 return "opposite"
             k = len(on.corner_names)
-            return "adjacent" if (a - b) % k in (1, k - 1) else "apart"
+            steps = (1, k - 1) if on.closed else (1,)  # an open path's ends do not meet
+            return "adjacent" if abs(a - b) in steps else "apart"
         names = [p.name for p in on.pieces]
         if now not in names or before not in names:
             return "none"

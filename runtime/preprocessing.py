@@ -12,7 +12,8 @@ towards 0. The direction used is the tangent of the CURRENT path's segment neare
 application point instead; on an open path (travelled both ways) its sign is taken from
 the velocity measured just before the impulse (or its mean during it, if the arm was still).
 
-Features (`Impulse.features`; angles in degrees, counter-clockwise positive):
+Features (`Impulse.features`; angles in degrees, counter-clockwise positive). The contract
+computed here needs no family's names:
 
 | name | unit, values | meaning |
 |---|---|---|
@@ -21,25 +22,17 @@ Features (`Impulse.features`; angles in degrees, counter-clockwise positive):
 | vertical_angle | deg [-180, 180) | up (+z) to force: 0 up, +-180 down, +-90 horizontal |
 | magnitude | N | norm of the mean force vector |
 | duration | s | length of the impulse window |
-| corner_distance | 1 | to the current path's nearest corner, / min(w, h, its segment's length) |
-| box_corner_distance | 1 | to the nearest corner (+-w/2, +-h/2), / min(w, h) |
-| hypotenuse_distance | 1 | to the segment (-w/2, h/2)-(w/2, -h/2), / min(w, h) |
-| hypotenuse_angle | deg [0, 90] | between the force's line and the hypotenuse's line |
-| quadrant | upper_left, upper_right, lower_left, lower_right | of the point; ties right/up |
-| side | top, bottom, left, right | nearest side of the would-be rectangle |
-| side_kind | horizontal, vertical, diagonal | current path's segment nearest the point |
-| previous_side | none, same, opposite, adjacent | side relative to the previous impulse's |
+| side_kind | horizontal, vertical, diagonal, curved | current path's segment nearest the point |
 | axis_change | none, same, alternate | dominant force axis vs the previous impulse's |
 | since_previous | s | previous impulse's end to this start; 1e3 when none |
-
-Four extras that the shipped rules (rules/features.nudge) read, from the same inputs:
-
-| name | unit, values | meaning |
-|---|---|---|
 | force_axis | horizontal, vertical | dominant axis of the mean force |
 | velocity_skew | deg [0, 45] | from velocity_angle to the nearest multiple of 90 |
 | axis_angle | deg [0, 45] | from the force to the nearest of horizontal or vertical |
-| normal_angle | deg [-180, 180) | current path's outward normal at the point to force |
+
+Every other feature is declared in the rule files with a definition (rules/features.nudge:
+`corner_distance`, `box_corner_distance`, `hypotenuse_distance`, `hypotenuse_angle`,
+`quadrant`, `side`, `previous_side`, `normal_angle`; a new shape's file may add its own) and
+is computed by `GeometricFeatures` on the families drawn with the current parameters.
 
 The dominant axis is horizontal when abs(fx) >= abs(fz), else vertical. "Previous" means
 the last impulse that ended at most `memory` seconds (default 15 s) before this one started;

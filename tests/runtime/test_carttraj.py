@@ -49,7 +49,7 @@ def test_sharp_corners_give_perimeter_over_period(family):
     assert lap.length == pytest.approx(path.length)
     _, v, _ = lap.state(np.arange(0.0, 10.0, DT))
     np.testing.assert_allclose(np.linalg.norm(v, axis=1), path.length / 10.0)
-    np.testing.assert_allclose(lap.state(0.0)[0], path.corners[0])
+    np.testing.assert_allclose(lap.state(0.0)[0], path.vertices[0])
 
 
 def test_pick_cruises_at_constant_speed_and_dwells_at_both_ends():

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from nudge.runtime.features import compute_features
-from nudge.runtime.paths import Path
+from nudge.runtime.paths import Path, shipped_catalog
 
 sys.path.insert(0, str(FilePath(__file__).resolve().parents[1]))
 from reference import legacy_features  # noqa: E402
@@ -40,11 +40,19 @@ def random_case(rng: np.random.Generator):
     return path, point, force, direction
 
 
+def tied(path: Path, point, side: str, other: str) -> bool:
+    rectangle = shipped_catalog().path("rectangle", path.params, center=path.center)
+    pieces = {p.name: p for p in rectangle.pieces}
+    a = rectangle.piece_distance(pieces[side], point)[0]
+    b = rectangle.piece_distance(pieces[other], point)[0]
+    return abs(a - b) <= 1e-12
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_computed_features_equal_the_old_python_on_random_impulses(seed):
     rng = np.random.default_rng(seed)
     previous_old = previous_new = None
-    compared = 0
+    compared = ties = 0
     for _ in range(N // 3):
         path, point, force, direction = random_case(rng)
         kwargs = {"duration": 0.3, "t_start": 10.0}
@@ -52,9 +60,19 @@ def test_computed_features_equal_the_old_python_on_random_impulses(seed):
                                                legacy_features.legacy_path(path),
                                                previous=previous_old, **kwargs)
         new = compute_features(point, force, direction, path, previous=previous_new, **kwargs)
+        side_tied = False
         for name, value in old.items():
             got = new[name]
-            if isinstance(value, str):
+            if name == "previous_side" and side_tied:
+                continue  # read off the tied side: compared from the next impulse on
+            if name == "side" and got != value:
+                # beyond a corner a point is as near to both of its sides: the old code's
+                # choice was the rounding's, the new one is the side the family names first
+                assert tied(path, point, got, value), (path, point, got, value)
+                new = {**new, "side": value}  # so the next previous_side compares alike
+                ties += 1
+                side_tied = True
+            elif isinstance(value, str):
                 assert got == value, (name, path, point, force)
             else:
                 assert got == pytest.approx(value, rel=1e-12, abs=1e-9), (name, path, point)
@@ -64,4 +82,5 @@ def test_computed_features_equal_the_old_python_on_random_impulses(seed):
             else None
         previous_new = SimpleNamespace(features=new, mean_force=force, t_end=9.0) if keep \
             else None
-    assert compared >= N // 3 * 19
+    assert compared >= N // 3 * 18
+    assert ties < N // 30  # ties are a corner's exterior, not the rule

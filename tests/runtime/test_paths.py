@@ -74,8 +74,8 @@ def test_every_registered_family_scales_with_its_parameters():
     big = PathParams(width=0.4, height=0.3, thickness=0.15)
     for name in FAMILIES:
         a, b = path(name, small), path(name, big)
-        assert np.max(np.abs(a.corners[:, 0])) == pytest.approx(0.05)
-        assert np.max(np.abs(b.corners[:, 1])) == pytest.approx(0.15)
+        assert np.max(np.abs(a.vertices[:, 0])) == pytest.approx(0.05)
+        assert np.max(np.abs(b.vertices[:, 1])) == pytest.approx(0.15)
         if a.closed:
             assert a.signed_area > 0 and b.signed_area > 0
 
