@@ -102,9 +102,8 @@ def thicker(w, h, t):
 
 
 def diamond_pulls(w, h, t):
-    """Straight out at the middles of adjacent sides, round the box."""
-    return [((-w / 2, 0.0), (-1.0, 0.0)), ((0.0, h / 2), (0.0, 1.0)),
-            ((w / 2, 0.0), (1.0, 0.0)), ((0.0, -h / 2), (0.0, -1.0))]
+    """Straight out at the middles of two adjacent sides, in turn."""
+    return [((-w / 2, 0.0), (-1.0, 0.0)), ((0.0, h / 2), (0.0, 1.0))]
 
 
 def diamond_to_rect(w, h, t):
