@@ -259,7 +259,8 @@ def _test(ctx: Context, test: ast.Test) -> str | None:
             ctx.error("E103", f"hedge '{hedge.text}' means nothing on the crisp values of "
                       f"'{name}'", hedge.span)
         if set_name not in feature.values:
-            ctx.error("E103", f"'{set_name}' is not a value of '{name}' (its values: "
+            ctx.error("E103", f"'{set_name}' is not a value of '{name}'"
+                      f"{suggest(set_name, feature.values)} (its values: "
                       f"{', '.join(feature.values)})", test.set.span)
         return name
     for hedge in test.hedges:

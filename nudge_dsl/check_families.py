@@ -179,6 +179,8 @@ def _dwell(ctx: Context, setting: ast.FamilySetting | None, closed: bool) -> flo
 
 
 def _family_typer(ctx: Context, uses: list[str]) -> Typer:
+    missing: set[str] = set()
+
     def parameter(name: ast.Name):
         known = ctx.program.parameters.get(name.text)
         if known is None or not ctx.visible(name.text, name.span):
@@ -186,8 +188,10 @@ def _family_typer(ctx: Context, uses: list[str]) -> Typer:
                       f"{suggest(name.text, ctx.program.parameters)}", name.span)
             return None
         if name.text not in uses:
-            ctx.error("E101", f"'{name.text}' is not among the parameters this family uses; "
-                      f"add it to 'uses'", name.span)
+            if name.text not in missing:  # once per family, at its first use
+                missing.add(name.text)
+                ctx.error("E101", f"'{name.text}' is not among the parameters this family "
+                          "uses; add it to 'uses'", name.span)
             return None
         return known.dimension
 
@@ -262,28 +266,46 @@ def _limit(ctx, typer, limit: ast.LimitDecl, uses: list[str]) -> FamilyLimit | N
 # ---- geometry over the parameters' ranges ----------------------------------------------------
 
 
-def parameter_grid(ctx: Context, family: Family):
+def parameter_grid(program, family: Family):
     """Parameter values at which a family is checked: each used parameter's ends and between,
-    others at their default; every combination, clamped by the family's limits."""
-    base = {name: p.default_value for name, p in ctx.program.parameters.items()}
-    axes = [np.linspace(*ctx.program.parameters[name].bounds, GRID_POINTS)
+    others at their default; every combination, as (asked, clamped by the family's limits),
+    clamped None when a limit cannot be computed there."""
+    base = {name: p.default_value for name, p in program.parameters.items()}
+    axes = [np.linspace(*program.parameters[name].bounds, GRID_POINTS)
             for name in family.uses]
     for values in itertools.product(*axes):
         params = dict(base)
         params.update({name: float(v) for name, v in zip(family.uses, values, strict=True)})
-        yield family.clamp(params)
+        try:
+            yield params, family.clamp(params)
+        except DrawError:
+            yield params, None
 
 
-def _where(ctx: Context, family: Family, params: dict[str, float]) -> str:
+def _limits_in_range(program, family: Family, asked: dict, params: dict) -> None:
+    """A limit may narrow a parameter's range, never push it outside."""
+    for limit in family.limits:
+        low, high = program.parameters[limit.parameter].bounds
+        value = params[limit.parameter]
+        if not low - 1e-12 <= value <= high + 1e-12:
+            unit = program.parameters[limit.parameter].unit
+            scale = parse_unit(unit).scale if unit else 1.0
+            raise DrawError(f"the limit on '{limit.parameter}' gives {value / scale:.4g}"
+                            f"{' ' + unit if unit else ''}, outside its declared range "
+                            f"[{low / scale:g}, {high / scale:g}]{' ' + unit if unit else ''}",
+                            limit.decl.span)
+
+
+def _where(program, family: Family, params: dict[str, float]) -> str:
     if not family.uses:
         return ""
     parts = []
     for name in family.uses:
-        parameter = ctx.program.parameters[name]
+        parameter = program.parameters[name]
         unit = parameter.unit
         scale = parse_unit(unit).scale if unit else 1.0
         parts.append(f"{name} = {params[name] / scale:.4g}" + (f" {unit}" if unit else ""))
-    return " at " + ", ".join(parts)
+    return " (at " + ", ".join(parts) + ")"
 
 
 def _geometry(ctx: Context, family: Family) -> None:
@@ -297,49 +319,50 @@ def _geometry(ctx: Context, family: Family) -> None:
            tuple((n, p.bounds, p.default) for n, p in sorted(ctx.program.parameters.items())),
            (workspace.x, workspace.z) if workspace else None)
     if key not in _VERDICTS:
-        found = Context.__new__(Context)
-        found.diagnostics = []
-        found.program = ctx.program
-        _draw_over_grid(found, family)
         if len(_VERDICTS) > 512:
             _VERDICTS.clear()
-        _VERDICTS[key] = [(d.code, d.message, d.span) for d in found.diagnostics]
+        _VERDICTS[key] = _draw_over_grid(ctx.program, family)
     for code, message, where in _VERDICTS[key]:
         ctx.error(code, message, where)
 
 
-def _draw_over_grid(ctx: Context, family: Family) -> None:
+def _draw_over_grid(program, family: Family) -> list[tuple[str, str, ast.Span]]:
+    """(code, message, span) of the first problem of each kind over the parameter grid."""
+    found: list[tuple[str, str, ast.Span]] = []
     reported: set[str] = set()
-    for params in parameter_grid(ctx, family):
+    for asked, params in parameter_grid(program, family):
         try:
+            if params is None:
+                family.clamp(asked)  # raises the limit's own error
+            _limits_in_range(program, family, asked, params)
             drawing = family.draw(params)
         except DrawError as error:
             if "E118" not in reported:
-                ctx.error("E118", f"{error}{_where(ctx, family, params)}", error.span)
+                found.append(("E118", f"{error}{_where(program, family, asked)}", error.span))
                 reported.add("E118")
             continue
         points = drawing.vertices
         crossing = first_crossing(points, family.closed)
         if family.closed and crossing is None and "E118" not in reported \
                 and abs(signed_area(points)) < 1e-12:
-            ctx.error("E118", f"family '{family.name}' encloses no area"
-                      f"{_where(ctx, family, params)}", family.decl.name.span)
+            found.append(("E118", f"family '{family.name}' encloses no area"
+                      f"{_where(program, family, params)}", family.decl.name.span))
             reported.add("E118")
             continue
         if crossing is not None and "E119" not in reported:
             piece = drawing.pieces[drawing.edge_piece[crossing[1]]]
-            ctx.error("E119", f"family '{family.name}' crosses itself: the piece from "
+            found.append(("E119", f"family '{family.name}' crosses itself: the piece from "
                       f"'{_piece_start(family, drawing, crossing[1])}' meets the piece from "
                       f"'{_piece_start(family, drawing, crossing[0])}'"
-                      f"{_where(ctx, family, params)}", _piece_span(family, drawing, piece))
+                      f"{_where(program, family, params)}", _piece_span(family, drawing, piece)))
             reported.add("E119")
         if family.closed and crossing is None and signed_area(points) < 0 \
                 and "E120" not in reported:
-            ctx.error("E120", f"family '{family.name}' runs clockwise; list its vertices "
+            found.append(("E120", f"family '{family.name}' runs clockwise; list its vertices "
                       "counter-clockwise, as the operator sees the path",
-                      family.vertices[0].decl.span)
+                      family.vertices[0].decl.span))
             reported.add("E120")
-        workspace = ctx.program.workspace
+        workspace = program.workspace
         if workspace is not None and "E121" not in reported:
             (xlo, xhi), (zlo, zhi) = workspace.x, workspace.z
             outside = np.nonzero((points[:, 0] < xlo - 1e-9) | (points[:, 0] > xhi + 1e-9)
@@ -347,12 +370,13 @@ def _draw_over_grid(ctx: Context, family: Family) -> None:
             if len(outside):
                 k = int(outside[0])
                 x, z = points[k]
-                ctx.error("E121", f"family '{family.name}' leaves the workspace (x in "
+                found.append(("E121", f"family '{family.name}' leaves the workspace (x in "
                           f"[{xlo * 100:g}, {xhi * 100:g}] cm, z in [{zlo * 100:g}, "
                           f"{zhi * 100:g}] cm): this point reaches ({x * 100:.3g} cm, "
-                          f"{z * 100:.3g} cm){_where(ctx, family, params)}",
-                          _vertex_span(family, drawing, k))
+                          f"{z * 100:.3g} cm){_where(program, family, params)}",
+                          _vertex_span(family, drawing, k)))
                 reported.add("E121")
+    return found
 
 
 def _piece_start(family: Family, drawing, edge: int) -> str:
@@ -459,9 +483,12 @@ def _primitive(ctx: Context, node: ast.Geometry) -> Checked | None:
             return None
         return Checked(None, family.corner_names)
     if node.primitive == "nearest_segment":
-        if len(family.segment_names) != len(family.pieces):
+        unnamed = [f"{family.vertices[i].name} -> "
+                   f"{family.vertices[(i + 1) % len(family.vertices)].name}"
+                   for i, piece in enumerate(family.pieces) if piece.name is None]
+        if unnamed:
             ctx.error("E117", f"every segment of '{family.name}' needs a name for 'nearest "
-                      "segment of' it", node.target.span)
+                      f"segment of' it; unnamed: {', '.join(unnamed)}", node.target.span)
             return None
         return Checked(None, family.segment_names)
     return Checked(dimension)

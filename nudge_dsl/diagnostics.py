@@ -41,7 +41,8 @@ CODES: dict[str, str] = {
     "E116": "a keyword used as a name that conditions could never refer to",
     "E117": "an expression or segment that cannot mean anything where it stands",
     "E118": "a family that cannot be drawn: too few vertices, a piece of no length, no area, "
-            "or an arc no ellipse draws",
+            "an arc no ellipse draws, a value that cannot be computed, or a limit outside its "
+            "parameter's range",
     "E119": "a family that crosses itself",
     "E120": "a closed family that runs clockwise",
     "E121": "a family that leaves the workspace",

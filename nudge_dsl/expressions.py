@@ -102,8 +102,11 @@ class Typer:
             if right.zero or left.dimension == right.dimension:
                 return left
             verb = "add" if expr.op == "+" else "subtract"
+            bare = expr.right if right.dimension == DIMENSIONLESS else expr.left
+            hint = (" (give the number a unit, such as '1 cm')"
+                    if isinstance(bare, ast.Quantity) and bare.unit is None else "")
             self.error("E106", f"cannot {verb} {words(right.dimension)} and "
-                       f"{words(left.dimension)}", expr.span)
+                       f"{words(left.dimension)}{hint}", expr.span)
             return None
         sign = 1 if expr.op == "*" else -1
         return Checked(_add(left.dimension, right.dimension, sign),

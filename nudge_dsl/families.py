@@ -105,7 +105,7 @@ class Family:
         """The parameters with this family's limits applied, in the order written."""
         out = dict(params)
         for limit in self.limits:
-            bound = float(limit.bound(out, None))
+            bound = _value(limit.bound, out, f"the limit on '{limit.parameter}'", limit.decl)
             value = out[limit.parameter]
             out[limit.parameter] = min(value, bound) if limit.side == "most" else max(value,
                                                                                      bound)
@@ -113,7 +113,8 @@ class Family:
 
     def draw(self, params: Mapping[str, float]) -> Drawing:
         """The polyline for these (already clamped) parameters; `DrawError` if it has none."""
-        points = [np.array([float(v.x(params, None)), float(v.z(params, None))])
+        points = [np.array([_value(v.x, params, f"the x of '{v.name}'", v.decl),
+                            _value(v.z, params, f"the z of '{v.name}'", v.decl)])
                   for v in self.vertices]
         n = len(points)
         out: list[np.ndarray] = [points[0]]
@@ -130,8 +131,8 @@ class Family:
                 raise DrawError(f"the piece from '{self.vertices[i].name}' to "
                                 f"'{self.vertices[(i + 1) % n].name}' has no length", where)
             if piece.around is not None:
-                centre = np.array([float(piece.around[0](params, None)),
-                                   float(piece.around[1](params, None))])
+                centre = np.array([_value(c, params, f"the centre of '{piece.name}'",
+                                          piece.decl) for c in piece.around])
                 try:
                     run = arc_points(start, end, centre)
                 except ArcError as error:
@@ -168,6 +169,21 @@ class Family:
         return Drawing(self.name, self.closed, vertices, np.array(corner), smooth_arr,
                        tuple(pieces), np.array(edge_piece, dtype=int), self.corner_names,
                        self.dwell)
+
+
+def _value(expr, params: Mapping[str, float], what: str, decl) -> float:
+    """An expression's value, or a `DrawError` at its declaration saying why there is none."""
+    try:
+        value = float(expr(params, None))
+    except ZeroDivisionError:
+        raise DrawError(f"{what} cannot be computed: it divides by zero", decl.span) from None
+    except (ArithmeticError, ValueError) as error:
+        why = "the square root of a negative number, or a similar domain error" \
+            if "domain" in str(error) else str(error)
+        raise DrawError(f"{what} cannot be computed: {why}", decl.span) from None
+    if not np.isfinite(value):
+        raise DrawError(f"{what} is not a finite number", decl.span)
+    return value
 
 
 def _vertex_position(pieces: list[DrawnPiece], index: int, closed: bool, total: int) -> int:

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import is_color_like
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
@@ -98,9 +99,10 @@ def _shape_color(shape: str, shapes: Sequence[str], declared: dict | None = None
     """A family's colour: the one its rule file declares (`color:`), else one from its place
     in `shapes` (the run's family list), so that one family keeps its colour from run to
     run."""
-    if declared and declared.get(shape):
+    if declared and declared.get(shape) and is_color_like(declared[shape]):
         return declared[shape]
-    order = [s for s in dict.fromkeys(shapes) if not (declared and declared.get(s))]
+    order = [s for s in dict.fromkeys(shapes)
+             if not (declared and declared.get(s) and is_color_like(declared[s]))]
     return SHAPE_COLORS[order.index(shape) % len(SHAPE_COLORS)] if shape in order else "0.3"
 
 

@@ -126,7 +126,9 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     on_event("start", {
         "t": 0.0, "shape": start.shape, "params": params, "period": script.period,
         "seed": seed, "backend": backend_name, "agents": agents,
-        "rules": str(rules or script.rules or "shipped"),
+        # where the rules came from, absolute, so that `nudge explain` finds them anywhere
+        "rules": str(Path(rules or script.resolve(base)).resolve())
+        if (rules or script.rules) else "shipped",
         # what a reader of the log (the figure, say) needs, so that it knows no names itself
         "families": list(catalog.names()),
         "family_colors": {name: catalog.color(name) for name in catalog.names()
@@ -149,15 +151,23 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
     """The script's start against what the rule files declare, naming the field."""
     start = script.start
     problems = []
+    if not catalog.names():
+        raise ScriptError("the rules declare no family: is the rules folder the right one, "
+                          "and does it hold the *.nudge files (families.nudge among them)?")
     if start.shape not in catalog.names():
         problems.append(f"start.shape: unknown family '{start.shape}'"
                         f"{_did_you_mean(start.shape, catalog.names())}; the rules declare: "
                         f"{', '.join(sorted(catalog.names()))}")
-    for name in start.params:
+    for name, value in start.params.items():
         if name not in catalog.parameters:
             problems.append(f"start.{name}: no such parameter"
                             f"{_did_you_mean(name, catalog.parameters)}; the rules declare: "
                             f"{', '.join(sorted(catalog.parameters))}")
+            continue
+        low, high = catalog.parameters[name].bounds
+        if not low <= value <= high:
+            problems.append(f"start.{name}: {value:g} is outside the range the rules declare, "
+                            f"[{low:g}, {high:g}] (values are in metres)")
     if problems:
         raise ScriptError("invalid script\n" + "\n".join(problems))
 

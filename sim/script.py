@@ -109,7 +109,8 @@ def _describe(error: ValidationError) -> str:
     lines = []
     for problem in error.errors():
         where = ".".join(str(part) for part in problem["loc"]) or "script"
-        lines.append(f"{where}: {problem['msg']}")
+        message = problem["msg"].removeprefix("Value error, ")  # pydantic's, not ours
+        lines.append(f"{where}: {message}")
     return "\n".join(lines)
 
 

@@ -124,6 +124,8 @@ def test_a_bad_script_names_the_field(text, field):
     ("start: {shape: rectangle, widht: 0.3}\nduration: 5\n",
      "start.widht: no such parameter; did you mean 'width'?"),
     ("start: {shape: hexagn}\nduration: 5\n", "start.shape: unknown family 'hexagn'"),
+    ("start: {shape: rectangle, width: 25}\nduration: 5\n",
+     "start.width: 25 is outside the range the rules declare, [0.1, 0.4] (values are in metres)"),
 ])
 def test_a_start_the_rules_do_not_declare_names_the_field(text, message):
     """Which families and parameters exist is the rule files' to say: checked on assembly."""
