@@ -145,7 +145,7 @@ def test_lap_speed_must_leave_headroom_under_the_iso_limit():
     with pytest.raises(ValueError, match="lap_speed_max must be in"):
         CartTraj("rectangle", lap_speed_max=0.25)
     with pytest.raises(ValueError, match="speed_limit must be in"):
-        CartTraj(speed_limit=0.3)
+        CartTraj("rectangle", speed_limit=0.3)
 
 
 change_st = st.fixed_dictionaries({}, optional={
