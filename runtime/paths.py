@@ -58,22 +58,22 @@ class RuleRuntimeError(RuntimeError):
 class PathParams(Mapping[str, float]):
     """Parameter values by name [SI]: immutable, hashable, and readable as attributes."""
 
-    __slots__ = ("_items",)
+    __slots__ = ("_items", "_map")
 
     def __init__(self, values: Mapping[str, float] | None = None, **more: float) -> None:
         merged = {**(values or {}), **more}
-        object.__setattr__(self, "_items", tuple(sorted((k, float(v))
-                                                       for k, v in merged.items())))
+        items = tuple(sorted((k, float(v)) for k, v in merged.items()))
+        object.__setattr__(self, "_items", items)
+        object.__setattr__(self, "_map", dict(items))
 
     def __getitem__(self, name: str) -> float:
-        for key, value in self._items:
-            if key == name:
-                return value
-        raise KeyError(name)
+        return self._map[name]
 
     def __getattr__(self, name: str) -> float:
+        if name.startswith("_"):
+            raise AttributeError(name)
         try:
-            return self[name]
+            return self._map[name]
         except KeyError:
             raise AttributeError(name) from None
 
@@ -291,6 +291,7 @@ class FamilyCatalog:
         self.families: dict[str, Family] = dict(program.families)
         self.parameters = dict(program.parameters)
         self._paths: dict[tuple, Path] = {}
+        self._clamped: dict[tuple, tuple[PathParams, dict]] = {}
 
     def names(self) -> tuple[str, ...]:
         return tuple(self.families)
@@ -315,7 +316,17 @@ class FamilyCatalog:
     def clamp(self, family: str, values: Mapping[str, float]
               ) -> tuple[PathParams, dict[str, tuple[float, float]]]:
         """Values clamped into the declared ranges, then the family's limits; and
-        {name: (requested, used)} for those that moved."""
+        {name: (requested, used)} for those that moved. Cached: features ask per impulse."""
+        key = (family, values if isinstance(values, PathParams) else PathParams(values))
+        cached = self._clamped.get(key)
+        if cached is None:
+            if len(self._clamped) > 1024:
+                self._clamped.clear()
+            cached = self._clamped[key] = self._clamp(family, values)
+        return cached[0], dict(cached[1])
+
+    def _clamp(self, family: str, values: Mapping[str, float]
+               ) -> tuple[PathParams, dict[str, tuple[float, float]]]:
         asked = {**dict(self.defaults()), **dict(values)}
         used = {}
         for name, value in asked.items():

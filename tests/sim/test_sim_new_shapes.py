@@ -3,6 +3,7 @@ own folder passed with --rules, and a rule file that fails at run time."""
 
 from __future__ import annotations
 
+import functools
 import json
 import shutil
 from pathlib import Path
@@ -26,11 +27,15 @@ def impulses_before(result, t: float) -> int:
     return sum(e["t"] <= t for e in result.events.of_kind("impulse"))
 
 
+@functools.cache
+def example(shape: str, backend: str):
+    return run_script(load_script(EXAMPLES / f"{shape}.yaml"), base=EXAMPLES, backend=backend)
+
+
 @BOTH_BACKENDS
 @pytest.mark.parametrize("shape", ["diamond", "ellipse"])
 def test_the_gesture_reaches_the_new_shape_and_back(backend, shape):
-    result = run_script(load_script(EXAMPLES / f"{shape}.yaml"), base=EXAMPLES,
-                        backend=backend)
+    result = example(shape, backend)
     assert shape_changes(result) == [("rectangle", shape), (shape, "rectangle")]
     first = result.events.of_kind("shape")[0]["t"]
     assert impulses_before(result, first) == 2  # the documented two-impulse gesture
@@ -40,8 +45,7 @@ def test_the_gesture_reaches_the_new_shape_and_back(backend, shape):
 
 
 def test_the_arm_traces_the_ellipse_it_was_asked_for():
-    result = run_script(load_script(EXAMPLES / "ellipse.yaml"), base=EXAMPLES,
-                        backend="mujoco")
+    result = example("ellipse", "mujoco")
     t0, t1 = (e["t"] for e in result.events.of_kind("shape"))
     rows = [r for r in result.trace.rows if t0 + 3.0 <= r[0] <= t1 - 0.5]
     assert rows
