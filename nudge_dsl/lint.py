@@ -28,16 +28,25 @@ def lint(program: Program, targets: set[Path] | None = None) -> list[Diagnostic]
     Files that were only pulled in by `use` are not linted: checking one agent file should
     speak of that file, not of every set of the shared library it uses.
     """
+    resolved: dict[Path, Path] = {}
+
+    def wanted(span) -> bool:  # only the definitions of the files asked about
+        if targets is None:
+            return True
+        if span.path not in resolved:
+            resolved[span.path] = span.path.resolve()
+        return resolved[span.path] in targets
+
     out: list[Diagnostic] = []
     for feature in program.features.values():
-        out.extend(_coverage(feature))
+        if wanted(feature.decl.span):
+            out.extend(_coverage(feature))
     for agent in program.agents.values():
-        out.extend(_dead_rules(agent, program.features))
+        if wanted(agent.decl.span):
+            out.extend(_dead_rules(agent, program.features))
     if program.agents:
-        out.extend(_unused(program))
-    if targets is None:
-        return out
-    return [d for d in out if d.span.path.resolve() in targets]
+        out.extend(d for d in _unused(program) if wanted(d.span))
+    return out
 
 
 def _coverage(feature: Feature) -> list[Diagnostic]:
@@ -48,16 +57,11 @@ def _coverage(feature: Feature) -> list[Diagnostic]:
     covered = np.zeros_like(xs)
     for fuzzy_set in feature.sets.values():
         covered = np.maximum(covered, fuzzy_set.membership(xs))
-    gaps = []
-    start = None
-    for x, c in zip(xs, covered, strict=True):
-        if c <= 0.0 and start is None:
-            start = x
-        elif c > 0.0 and start is not None:
-            gaps.append((start, x))
-            start = None
-    if start is not None:
-        gaps.append((start, hi))
+    # runs of uncovered samples: each from its first sample to the next covered one
+    empty = np.concatenate([[False], covered <= 0.0, [False]])
+    edges = np.flatnonzero(np.diff(empty.astype(np.int8)))
+    gaps = [(float(xs[a]), float(xs[b]) if b < len(xs) else hi)
+            for a, b in zip(edges[::2], edges[1::2], strict=True)]
     step = (hi - lo) / (COVERAGE_SAMPLES - 1)
     gaps = [(a, b) for a, b in gaps if b - a > 2.0 * step]
     # Snap the sampled ends to the set breakpoints they stand for.

@@ -24,9 +24,16 @@ class Loaded:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     uses: dict[Path, list[Path]] = field(default_factory=dict)  # resolved path -> resolved
     sources: dict[Path, str] = field(default_factory=dict)  # display path -> text
+    _scopes: dict[Path, set[Path]] = field(default_factory=dict)  # asked for every name
 
     def scope(self, path: Path) -> set[Path]:
         """The resolved files whose definitions `path` can see (itself included)."""
+        cached = self._scopes.get(path)
+        if cached is None:
+            cached = self._scopes[path] = self._scope(path)
+        return cached
+
+    def _scope(self, path: Path) -> set[Path]:
         seen: set[Path] = set()
         stack = [path.resolve()]
         while stack:

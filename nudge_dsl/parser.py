@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-from functools import cache
+from functools import cache, lru_cache
 from importlib.resources import files
 from pathlib import Path
 
@@ -96,8 +96,12 @@ def _parser() -> Lark:
     )
 
 
+@lru_cache(maxsize=256)
 def parse_text(text: str, path: Path) -> ast.RuleFile:
-    """Parse one file's text; raises `RuleSyntaxError` with a positioned diagnostic."""
+    """Parse one file's text; raises `RuleSyntaxError` with a positioned diagnostic.
+
+    Cached by text and path (the tree is immutable): checking one edited file re-reads the
+    unchanged files it uses for free."""
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as error:
