@@ -181,8 +181,3 @@ def compile_expr(expr: ast.Expr) -> Closure:
         (only,) = args
         return lambda p, g: function(only(p, g))
     return lambda p, g: function(*(a(p, g) for a in args))
-
-
-def parameters_read(expr: ast.Expr) -> list[ast.Name]:
-    """Every parameter an expression names, in order."""
-    return [node.name for node in ast.walk_expr(expr) if isinstance(node, ast.Ref)]

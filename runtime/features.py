@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nudge.dsl import Feature, Program
+from nudge.dsl import Feature
 from nudge.dsl.units import ANGLE
 
 from .geometry import line_angle_deg, signed_angle_deg
@@ -95,12 +95,6 @@ class GeometricFeatures:
         # the family whose corner or segment names X's value is one of
         self._family_of = {f.previous_of: self.features[f.previous_of].decl.definition
                            .target.text for f in computed if f.previous_of is not None}
-
-    @classmethod
-    def from_program(cls, program: Program) -> GeometricFeatures:
-        from .paths import FamilyCatalog
-
-        return cls(program.features, FamilyCatalog(program))
 
     def compute(self, point: np.ndarray, force: np.ndarray, path: Path,
                 previous: Mapping[str, float | str] | None) -> dict[str, float | str | None]:

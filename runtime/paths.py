@@ -307,9 +307,6 @@ class FamilyCatalog:
     def defaults(self) -> PathParams:
         return PathParams({n: p.default_value for n, p in self.parameters.items()})
 
-    def bounds(self) -> dict[str, tuple[float, float]]:
-        return {n: p.bounds for n, p in self.parameters.items()}
-
     def color(self, name: str) -> str | None:
         return self.get(name).color
 
