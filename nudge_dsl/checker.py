@@ -107,12 +107,21 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
 # `is` (hedges and `not`) and where a condition starts (`not`). Other keywords are fine names.
 _UNREFERABLE = {"set": {"not", "very", "somewhat"}, "value": {"not", "very", "somewhat"},
                 "feature": {"not"}}
+_GEOMETRY_WORDS = {"distance", "angle", "length", "nearest"}  # where an expression's term starts
 
 
 def _keywords(ctx: Context) -> None:
     """A name that parses where it is declared but can never be referred to is an error."""
     for rule_file in ctx.loaded.files:
         for item in rule_file.items:
+            if isinstance(item, ast.ParameterDecl) and item.name.text in _GEOMETRY_WORDS:
+                ctx.error("E116", f"'{item.name.text}' starts a geometric primitive in an "
+                          "expression, so this parameter could never be used in a family or a "
+                          "computed feature; rename it", item.name.span)
+            elif isinstance(item, ast.FamilyDecl) and item.name.text == "path":
+                ctx.error("E116", "'path' means the path traced now wherever a computed feature "
+                          "names a family, so this family could never be measured; rename it",
+                          item.name.span)
             if not isinstance(item, ast.FeatureDecl):
                 continue
             names = [("feature", item.name)] + [("set", d.name) for d in item.sets] + [

@@ -38,7 +38,7 @@ CODES: dict[str, str] = {
     "E113": "missing, unknown or misplaced setting",
     "E114": "bad domain, membership shape, step or scale",
     "E115": "action not allowed for this rule or agent",
-    "E116": "a keyword used as a name that conditions could never refer to",
+    "E116": "a keyword used as a name that conditions or expressions could never refer to",
     "E117": "an expression or segment that cannot mean anything where it stands",
     "E118": "a family that cannot be drawn: too few vertices, a piece of no length, no area, "
             "an arc no ellipse draws, a value that cannot be computed, or a limit outside its "
