@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from functools import cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -172,17 +173,13 @@ class GeometricFeatures:
         return "adjacent" if touching else "apart"
 
 
-_SHIPPED: list[GeometricFeatures] = []
-
-
+@cache
 def shipped_geometry() -> GeometricFeatures:
     """The computed features of the shipped rule files."""
-    if not _SHIPPED:
-        from .paths import shipped_catalog
+    from .paths import shipped_catalog
 
-        catalog = shipped_catalog()
-        _SHIPPED.append(GeometricFeatures(catalog.program.features, catalog))
-    return _SHIPPED[0]
+    catalog = shipped_catalog()
+    return GeometricFeatures(catalog.program.features, catalog)
 
 
 def compute_features(point: np.ndarray, force: np.ndarray, direction: np.ndarray,

@@ -8,12 +8,12 @@ shapes or parameters exist: they come from the rule files and the path registry.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from nudge.dsl import load_program
+from nudge.dsl.checker import suggest
 from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
@@ -142,11 +142,6 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     return Session(script, events, network, plant, operator, recorder, traj)
 
 
-def _did_you_mean(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
-
-
 def _check_start(script: Script, catalog: FamilyCatalog) -> None:
     """The script's start against what the rule files declare, naming the field."""
     start = script.start
@@ -156,12 +151,12 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
                           "and does it hold the *.nudge files (families.nudge among them)?")
     if start.shape not in catalog.names():
         problems.append(f"start.shape: unknown family '{start.shape}'"
-                        f"{_did_you_mean(start.shape, catalog.names())}; the rules declare: "
+                        f"{suggest(start.shape, catalog.names())}; the rules declare: "
                         f"{', '.join(sorted(catalog.names()))}")
     for name, value in start.params.items():
         if name not in catalog.parameters:
             problems.append(f"start.{name}: no such parameter"
-                            f"{_did_you_mean(name, catalog.parameters)}; the rules declare: "
+                            f"{suggest(name, catalog.parameters)}; the rules declare: "
                             f"{', '.join(sorted(catalog.parameters))}")
             continue
         low, high = catalog.parameters[name].bounds
