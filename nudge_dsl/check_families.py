@@ -456,6 +456,8 @@ def _primitive(ctx: Context, node: ast.Geometry) -> Checked | None:
     dimension = PRIMITIVES[node.primitive]
     if node.primitive == "against_previous":
         return _against(ctx, node)
+    if node.primitive == "previous_value":
+        return _previous(ctx, node)
     family = None
     if node.target is not None:
         family = ctx.program.families.get(node.target.text)
@@ -492,6 +494,23 @@ def _primitive(ctx: Context, node: ast.Geometry) -> Checked | None:
             return None
         return Checked(None, family.segment_names)
     return Checked(dimension)
+
+
+def _previous(ctx: Context, node: ast.Geometry) -> Checked | None:
+    """`previous X`: X's value at the previous impulse, of X's own type."""
+    name = node.feature.text
+    source = ctx.program.features.get(name)
+    if source is None or not ctx.visible(name, node.feature.span):
+        ctx.error("E101", f"undefined feature '{name}'{suggest(name, ctx.program.features)}",
+                  node.feature.span)
+        return None
+    if source.rate_of is not None:
+        ctx.error("E117", f"'{name}' is a blackboard value, not a feature of an impulse: "
+                  "it has no previous impulse's value", node.feature.span)
+        return None
+    if source.dimension is None:
+        return Checked(None, tuple(source.values))
+    return Checked(source.dimension)
 
 
 def _against(ctx: Context, node: ast.Geometry) -> Checked | None:

@@ -22,6 +22,7 @@ PRIMITIVES: dict[str, Dimension | None] = {
     "distance_corner": LENGTH, "distance_segment": LENGTH, "distance_path": LENGTH,
     "angle_segment": ANGLE, "angle_normal": ANGLE, "length_nearest": LENGTH,
     "nearest_corner": None, "nearest_segment": None, "against_previous": None,
+    "previous_value": None,  # the type of the feature it reads
 }
 RELATIONS = ("none", "same", "opposite", "adjacent", "apart")  # values of `X against previous`
 FUNCTIONS = ("min", "max", "abs", "sqrt", "sin", "cos", "tan")

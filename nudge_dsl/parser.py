@@ -396,6 +396,9 @@ class _ToAst(Transformer):
     def against_previous(self, meta, children):
         return self._geometry("against_previous", meta, feature=self._name(children[0]))
 
+    def previous_value(self, meta, children):
+        return self._geometry("previous_value", meta, feature=self._name(children[0]))
+
     def shape_kind(self, meta, children):
         return "shape"
 

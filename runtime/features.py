@@ -95,7 +95,8 @@ class GeometricFeatures:
         self.angles = tuple(n for n, f in self.features.items() if f.dimension == ANGLE)
         # the family whose corner or segment names X's value is one of
         self._family_of = {f.previous_of: self.features[f.previous_of].decl.definition
-                           .target.text for f in computed if f.previous_of is not None}
+                           .target.text for f in computed if f.previous_of is not None
+                           and f.decl.definition.primitive == "against_previous"}
 
     def compute(self, point: np.ndarray, force: np.ndarray, path: Path,
                 previous: Mapping[str, float | str] | None) -> dict[str, float | str | None]:
@@ -110,6 +111,8 @@ class GeometricFeatures:
 
         def geometry(key: tuple) -> float | str:
             primitive, target, segment, feature = key
+            if primitive == "previous_value":  # that feature's value at the previous impulse
+                return previous.get(feature) if previous is not None else None
             if primitive == "against_previous":
                 return self._relation(feature, values.get(feature), previous,
                                       family_path(self._family_of[feature]))

@@ -92,6 +92,11 @@ class ImpulseDetector:
         """An impulse is in progress (or a truncated one is still being held)."""
         return self._state is not _State.IDLE
 
+    def idle(self, velocity: object) -> None:
+        """A sample below the on threshold while idle: only the velocity is kept (as it came;
+        converted if an impulse follows)."""
+        self._velocity_before = velocity
+
     def update(self, t: float, force: np.ndarray, position: np.ndarray,
                velocity: np.ndarray) -> ImpulseWindow | None:
         mag = float(np.hypot(force[0], force[1]))
@@ -134,4 +139,5 @@ class ImpulseDetector:
         if t_end - samples[0][0] < self.min_duration:
             return None
         t, f, p, v = (np.array(col, dtype=float) for col in zip(*samples, strict=True))
-        return ImpulseWindow(t, f, p, v, float(t_end), truncated, self._velocity_before)
+        before = np.array(self._velocity_before, dtype=float).reshape(2)
+        return ImpulseWindow(t, f, p, v, float(t_end), truncated, before)

@@ -35,13 +35,15 @@ Every other feature is declared in the rule files with a definition (rules/featu
 is computed by `GeometricFeatures` on the families drawn with the current parameters.
 
 The dominant axis is horizontal when abs(fx) >= abs(fz), else vertical. "Previous" means
-the last impulse that ended at most `memory` seconds (default 15 s) before this one started;
-older ones count as none. The application point is the force-weighted mean of the measured
-positions during the impulse. Full table and rationale: docs/preprocessing.md.
+the last impulse that ended at most `memory` seconds (default 30 s: over two laps of a slow
+path) before this one started; older ones count as none. The application point is the
+force-weighted mean of the measured positions during the impulse. Full table and
+rationale: docs/preprocessing.md.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -79,7 +81,7 @@ class ForcePreprocessor:
 
     def __init__(self, *, on_threshold: float = 3.0, off_threshold: float = 1.5,
                  hold_time: float = 0.05, min_duration: float = 0.05,
-                 max_duration: float = 2.0, memory: float = 15.0,
+                 max_duration: float = 2.0, memory: float = 30.0,
                  still_speed: float = 0.005,
                  geometric: GeometricFeatures | None = None) -> None:
         """`geometric`: the rule files' computed features (default: the shipped ones)."""
@@ -88,7 +90,7 @@ class ForcePreprocessor:
             min_duration=min_duration, max_duration=max_duration)
         self.memory = memory  # [s] how long a previous impulse is remembered
         self.still_speed = still_speed  # [m/s] below this a velocity gives no direction
-        self.force = np.zeros(2)  # [N] latest force sample (the "current state" of the input)
+        self._latest: object = (0.0, 0.0)  # [N] latest force sample, as it came
         self.last_impulse: Impulse | None = None
         self.geometric = geometric
 
@@ -105,22 +107,41 @@ class ForcePreprocessor:
     def active(self) -> bool:
         return self.detector.active
 
+    @property
+    def force(self) -> np.ndarray:
+        """[N] the latest force sample (the "current state" of the input)."""
+        return _vec2(self._latest)
+
+    @force.setter
+    def force(self, value: np.ndarray) -> None:
+        self._latest = value
+
     def reset(self) -> None:
         self.detector.reset()
-        self.force = np.zeros(2)
+        self._latest = (0.0, 0.0)
         self.last_impulse = None
 
     def update(self, t: float, force_xz: Sequence[float] | np.ndarray,
                position_xz: Sequence[float] | np.ndarray,
                velocity_xz: Sequence[float] | np.ndarray, path: Path) -> Impulse | None:
         """Feed one sample; returns the Impulse that this sample completed, if any."""
+        detector = self.detector
+        if not detector.active and \
+                math.hypot(force_xz[0], force_xz[1]) <= detector.on_threshold:
+            # the common case, at the sensor's rate: nothing is going on; no arrays
+            self._latest = force_xz
+            detector.idle(velocity_xz)
+            return None
         self.force = _vec2(force_xz)
         window = self.detector.update(float(t), self.force, _vec2(position_xz),
                                       _vec2(velocity_xz))
         if window is None:
             return None
         impulse = self._impulse(window, path)
-        self.last_impulse = replace(impulse, previous=None)  # keep one level, not a chain
+        if impulse.magnitude < detector.on_threshold:
+            return None  # noise that crossed the threshold, or a push that cancelled itself
+        if not impulse.truncated:  # a lean is no one's previous nudge
+            self.last_impulse = replace(impulse, previous=None)  # one level, not a chain
         return impulse
 
     def _direction(self, window: ImpulseWindow, point: np.ndarray, path: Path) -> np.ndarray:

@@ -113,6 +113,12 @@ class PreprocessingAgent:
                                   velocity if velocity is not None else np.zeros(2), path)
         if impulse is None:
             return
+        if impulse.truncated:  # longer than a nudge: a hand resting on the tool, or leaning
+            self.client.emit("lean", t=round(impulse.t_end, 6),
+                             t_start=round(impulse.t_start, 6),
+                             point=[round(v, 6) for v in impulse.point],
+                             magnitude=round(impulse.magnitude, 4))
+            return
         self.count += 1
         record = ImpulseRecord(self.count, impulse.t_start, impulse.t_end, impulse.point,
                                impulse.mean_force, impulse.magnitude, impulse.duration,

@@ -1,9 +1,10 @@
 """The kinematic backend: the tool follows carttraj through a mass-spring-damper compliance.
 
 No robot, no physics engine: the end effector sits at the reference plus a deflection d that
-obeys m d'' + b d' + k d = F, where F is the operator's force. The wrist reading is F plus
-seeded Gaussian noise. It is fast, which is what unit tests and large benchmarks need, and
-it is honest about what preprocessing gets: a noisy force signal, not the script.
+obeys m d'' + b d' + k d = F, where F is the operator's force, integrated at 1 kHz. The wrist
+reading, at 500 Hz, is F plus seeded Gaussian noise. It is fast, which is what unit tests
+and large benchmarks need, and it is honest about what preprocessing gets: a noisy force
+signal, not the script.
 """
 
 from __future__ import annotations
@@ -21,16 +22,24 @@ from .operator import ScriptedOperator
 MASS = 3.0  # [kg] apparent mass of the tool
 STIFFNESS = 3000.0  # [N/m]: 15 N deflects it 5 mm
 DAMPING_RATIO = 0.8  # [-] well damped, no ring after a nudge
+# The wrist sensor is read at 500 Hz (preprocessing's rate); the compliance is integrated at
+# 1 kHz between two readings.
+SUBSTEPS = 2
+NOISE_BLOCK = 1024  # sensor noise samples drawn at once
 
 
 class KinematicBackend:
     name = "plant"
 
     def __init__(self, board: Blackboard, operator: ScriptedOperator, *, seed: int = 0,
-                 noise: float = 0.0, dt: float = 1e-3, mass: float = MASS,
-                 stiffness: float = STIFFNESS, damping_ratio: float = DAMPING_RATIO):
-        """noise [N] std dev per axis; dt [s]; mass [kg]; stiffness [N/m]."""
-        self.period = dt
+                 noise: float = 0.0, dt: float = 1e-3, substeps: int = SUBSTEPS,
+                 mass: float = MASS, stiffness: float = STIFFNESS,
+                 damping_ratio: float = DAMPING_RATIO):
+        """noise [N] std dev per axis; dt [s] the integration step, `substeps` of them per
+        published sample; mass [kg]; stiffness [N/m]."""
+        self.dt = dt
+        self.substeps = substeps
+        self.period = dt * substeps
         self.operator = operator
         self.mass, self.stiffness = mass, stiffness
         self.damping = damping_ratio * 2.0 * math.sqrt(stiffness * mass)  # [N s/m]
@@ -38,28 +47,50 @@ class KinematicBackend:
         self.rng = np.random.default_rng(seed)
         self.client = board.client(self.name, reads=[keys.REFERENCE],
                                    writes=[keys.EE_POSITION, keys.EE_VELOCITY, keys.WRENCH])
-        self.deflection = np.zeros(2)
-        self.deflection_rate = np.zeros(2)
-        self.position = np.zeros(2)
-        self.velocity = np.zeros(2)
-        self.applied = np.zeros(2)  # the operator's force now [N], for the trace
-        self.reference = np.zeros(2)
+        self._deflection = (0.0, 0.0)
+        self._deflection_rate = (0.0, 0.0)
+        self.position = (0.0, 0.0)
+        self.velocity = (0.0, 0.0)
+        self.applied = (0.0, 0.0)  # the operator's force now [N], for the trace
+        self.reference = (0.0, 0.0)
+        self._noise_block: list[list[float]] = []
+        self._noise_at = 0
 
     def tick(self, t: float) -> None:
+        """`substeps` integration steps up to t, then one published sample. In plain floats:
+        numpy's per-call cost on two-element vectors would be most of the work."""
         entry = self.client.entry(keys.REFERENCE)
         if entry is None:
             return
-        ref_pos, ref_vel, _ = (np.array(v) for v in reference_at(entry, t))
-        self.reference = ref_pos
-        here = ref_pos + self.deflection
-        self.applied = self.operator.force(t, here, ref_vel + self.deflection_rate)
-        accel = (self.applied - self.damping * self.deflection_rate
-                 - self.stiffness * self.deflection) / self.mass
-        self.deflection_rate = self.deflection_rate + accel * self.period
-        self.deflection = self.deflection + self.deflection_rate * self.period
-        self.position = ref_pos + self.deflection
-        self.velocity = ref_vel + self.deflection_rate
-        reading = self.applied + (self.rng.normal(0.0, self.noise, 2) if self.noise else 0.0)
+        dx, dz = self._deflection
+        ux, uz = self._deflection_rate
+        dt, m, b, k = self.dt, self.mass, self.damping, self.stiffness
+        force_xz = self.operator.force_xz
+        for step in range(self.substeps - 1, -1, -1):
+            ts = t - step * dt
+            (rx, rz), (rvx, rvz), _ = reference_at(entry, ts)
+            fx, fz = force_xz(ts, rx + dx, rz + dz, rvx + ux, rvz + uz)
+            ux += (fx - b * ux - k * dx) / m * dt
+            uz += (fz - b * uz - k * dz) / m * dt
+            dx += ux * dt
+            dz += uz * dt
+        self._deflection, self._deflection_rate = (dx, dz), (ux, uz)
+        self.reference = (rx, rz)
+        self.position = (rx + dx, rz + dz)
+        self.velocity = (rvx + ux, rvz + uz)
+        self.applied = (fx, fz)
+        if self.noise:
+            nx, nz = self._next_noise()
+            fx, fz = fx + nx, fz + nz
         self.client.set(keys.EE_POSITION, self.position)
         self.client.set(keys.EE_VELOCITY, self.velocity)
-        self.client.set(keys.WRENCH, reading)
+        self.client.set(keys.WRENCH, (fx, fz))
+
+    def _next_noise(self) -> tuple[float, float]:
+        """Sensor noise drawn a block at a time: the same numbers as one draw per tick."""
+        if self._noise_at >= len(self._noise_block):
+            self._noise_block = self.rng.normal(0.0, self.noise, (NOISE_BLOCK, 2)).tolist()
+            self._noise_at = 0
+        pair = self._noise_block[self._noise_at]
+        self._noise_at += 1
+        return pair[0], pair[1]

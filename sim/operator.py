@@ -23,6 +23,8 @@ def profile_value(kind: str, u: float) -> float:
         return math.sin(math.pi * u)
     if kind == "triangle":
         return 1.0 - abs(2.0 * u - 1.0)
+    if kind == "ramp":  # a steady build-up and a quick release
+        return u / 0.8 if u < 0.8 else (1.0 - u) / 0.2
     return 1.0
 
 
@@ -37,34 +39,66 @@ class _Pending:
 class ScriptedOperator:
     def __init__(self, impulses: tuple[Impulse, ...]):
         self.pending = [_Pending(i + 1, spec, spec.at) for i, spec in enumerate(impulses)]
+        self.waiting = list(self.pending)  # not yet over
         self.fired: list[tuple[int, float]] = []  # (impulse number, start time)
 
     def force(self, t: float, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """The operator's force at time t [N], given the tool's state in path coordinates."""
-        total = np.zeros(2)
-        for item in self.pending:
-            if item.start is None:
-                self._maybe_trigger(item, t, position, velocity)
-            if item.start is not None and item.start <= t:
-                u = (t - item.start) / item.spec.duration
-                total += profile_value(item.spec.profile, u) * np.asarray(item.spec.force)
-        return total
+        return np.array(self.force_xz(t, float(position[0]), float(position[1]),
+                                      float(velocity[0]), float(velocity[1])))
 
-    def _maybe_trigger(self, item: _Pending, t: float, p: np.ndarray, v: np.ndarray) -> None:
+    def force_xz(self, t: float, px: float, pz: float, vx: float, vz: float
+                 ) -> tuple[float, float]:
+        """`force` in plain floats, for the 1 kHz plants. Impulses that have ended are dropped,
+        so the cost is that of the impulses still to come or under way."""
+        fx = fz = 0.0
+        done = False
+        for item in self.waiting:
+            if item.start is None:
+                self._maybe_trigger(item, t, px, pz, vx, vz)
+                if item.start is None:
+                    continue
+            if item.start > t:
+                continue
+            u = (t - item.start) / item.spec.duration
+            if u > 1.0:
+                done = True
+                continue
+            scale = profile_value(item.spec.profile, u)
+            fx += scale * item.spec.force[0]
+            fz += scale * item.spec.force[1]
+        if done:
+            self.waiting = [item for item in self.waiting if item.start is None
+                            or (t - item.start) <= item.spec.duration]
+        return fx, fz
+
+    def applied(self, t: float) -> tuple[float, float]:
+        """The force the fired impulses gave at time t [N], at any time after the fact (for
+        checking what a sensor measured against what was applied)."""
+        fx = fz = 0.0
+        for item in self.pending:
+            if item.start is not None:
+                scale = profile_value(item.spec.profile, (t - item.start) / item.spec.duration)
+                fx += scale * item.spec.force[0]
+                fz += scale * item.spec.force[1]
+        return fx, fz
+
+    def _maybe_trigger(self, item: _Pending, t: float, px: float, pz: float, vx: float,
+                       vz: float) -> None:
         """Start so that the impulse is centred on the closest approach, as a person would."""
         spec = item.spec
         if spec.after is not None and t < spec.after:
             return
-        speed2 = float(v @ v)
-        offset = p - np.asarray(spec.near)
+        ox, oz = px - spec.near[0], pz - spec.near[1]
+        speed2 = vx * vx + vz * vz
         if speed2 < 1e-8:
-            if math.hypot(*offset) <= spec.within:
+            if math.hypot(ox, oz) <= spec.within:
                 self._start(item, t)
             return
-        to_closest = -float(offset @ v) / speed2  # [s] until the straight-line closest point
+        to_closest = -(ox * vx + oz * vz) / speed2  # [s] until the straight-line closest point
         if to_closest < 0.0:
             return  # moving away: this pass is over (or began before `after`); wait for the next
-        miss = math.hypot(*(offset + v * to_closest))
+        miss = math.hypot(ox + vx * to_closest, oz + vz * to_closest)
         if miss <= spec.within and to_closest <= spec.duration / 2.0:
             self._start(item, t)
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from nudge.dsl import load_program
 from nudge.dsl.checker import suggest
+from nudge.dsl.model import Program
 from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
@@ -82,12 +83,18 @@ class Session:
 
 def assemble(script: Script, *, base: Path = Path("."), backend: str | None = None,
              seed: int | None = None, rules: Path | None = None,
-             observe: Callable[[str, dict], None] | None = None, **start_fields) -> Session:
+             observe: Callable[[str, dict], None] | None = None, operator=None,
+             record: bool = True, program: Program | None = None,
+             **start_fields) -> Session:
     """Build everything a run needs. `observe` sees every event after it is logged (the live
-    viewer prints some); `start_fields` are added to the `start` event."""
+    viewer prints some); `operator` replaces the script's impulses (the benchmark's
+    performers, which watch the run: they are given the session's `traj` to look at);
+    `record=False` keeps no trace; `program` is an already loaded rule program (then
+    `rules` only names where it came from); `start_fields` are added to the `start` event."""
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
-    program = load_program([rules or script.resolve(base) or rules_dir()])
+    if program is None:
+        program = load_program([rules or script.resolve(base) or rules_dir()])
     start = script.start
     catalog = FamilyCatalog(program)
     _check_start(script, catalog)
@@ -99,7 +106,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         if observe is not None:
             observe(kind, events.events[-1])
 
-    operator = ScriptedOperator(script.impulses)
+    operator = ScriptedOperator(script.impulses) if operator is None else operator
     trackball = script.input == "trackball"
     network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
                       seed=seed, on_event=on_event,
@@ -121,7 +128,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         TRACE_COLUMNS + parameters + tuple(keys.confidence(a) for a in agents)
         + (keys.RUNNER_UP_CONFIDENCE,),
         _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
-    network.add_task(recorder.name, recorder.period, recorder.tick)
+    if record:
+        network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in traj.params.items()}
     on_event("start", {
         "t": 0.0, "shape": start.shape, "params": params, "period": script.period,

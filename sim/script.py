@@ -54,7 +54,7 @@ class Impulse(_Strict):
 
     force: tuple[float, float] = Field(description="[N] (fx, fz): x to the right, z up")
     duration: float = Field(0.3, gt=0, le=5.0, description="[s]")
-    profile: Literal["half_sine", "square", "triangle"] = "half_sine"
+    profile: Literal["half_sine", "square", "triangle", "ramp"] = "half_sine"
     at: float | None = Field(None, ge=0, description="[s] start time")
     near: tuple[float, float] | None = Field(
         None, description="[m] path point: fire as the end effector passes closest to it")

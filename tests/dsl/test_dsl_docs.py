@@ -55,7 +55,7 @@ PRIMITIVE_FORMS = {
     "distance_path": "distance to F", "angle_segment": "angle to segment F.S",
     "angle_normal": "angle from normal of F", "length_nearest": "length of nearest segment of F",
     "nearest_corner": "nearest corner of F", "nearest_segment": "nearest segment of F",
-    "against_previous": "X against previous",
+    "against_previous": "X against previous", "previous_value": "previous X",
 }
 
 

@@ -4,7 +4,9 @@ The geometric features (corner and box-corner distances, the hypotenuse's distan
 angle, quadrant, side, previous side, normal angle) used to be Python that named the
 rectangle's and the triangle's corners; they are now definitions in rules/features.nudge.
 On a few thousand random impulses over the four paper families, random sizes, centres,
-points, forces and previous impulses, every feature must come out as it did.
+points, forces and previous impulses, every feature must come out as it did. The one
+deliberate change since: corner distances are now divided by a corner's reach (3 cm, or 0.3
+of the old scale on a small path) instead of the old scale, so they are compared in metres.
 """
 
 from __future__ import annotations
@@ -23,6 +25,15 @@ sys.path.insert(0, str(FilePath(__file__).resolve().parents[1]))
 from reference import legacy_features  # noqa: E402
 
 FAMILIES = ("rectangle", "triangle", "cross", "pick")
+# feature -> the old scale it was divided by [m]
+OLD_SCALE = {"corner_distance": lambda path, point: min(path.scale,
+                                                        path.nearest_segment(point).length),
+             "box_corner_distance": lambda path, point: path.scale}
+
+
+def reach(scale: float) -> float:
+    """The rule files' corner reach for a path of this scale [m]."""
+    return min(0.03, 0.3 * scale)
 N = 2400
 
 
@@ -63,6 +74,9 @@ def test_computed_features_equal_the_old_python_on_random_impulses(seed):
         side_tied = False
         for name, value in old.items():
             got = new[name]
+            if name in OLD_SCALE:
+                scale = OLD_SCALE[name](path, point)
+                value = value * scale / reach(scale)
             if name == "previous_side" and side_tied:
                 continue  # read off the tied side: compared from the next impulse on
             if name == "side" and got != value:

@@ -17,6 +17,8 @@ SMALL = {"width": 0.20, "height": 0.15, "thickness": 0.04}
 RATE = 500.0  # [Hz]
 W, H = 0.20, 0.15
 RECT = Path.from_family("rectangle", PathParams(width=W, height=H, thickness=0.04))
+# the shipped features' corner reach: 3 cm, or 0.3 of the shortest side on a small path
+REACH = min(0.03, 0.3 * min(W, H))
 SPEED = 0.1  # [m/s] travel speed of the synthetic arm
 
 
@@ -82,7 +84,7 @@ CASES = {
     "pull out on the right side": ((W / 2, 0.02), (1, 0), {
         "radial_angle": -np.degrees(np.arctan2(0.02, W / 2)),
         "velocity_angle": -90.0, "side": "right", "side_kind": "vertical",
-        "vertical_angle": -90.0, "corner_distance": np.hypot(0, H / 2 - 0.02) / H,
+        "vertical_angle": -90.0, "corner_distance": np.hypot(0, H / 2 - 0.02) / REACH,
         "normal_angle": 0.0, "force_axis": "horizontal", "axis_angle": 0.0,
         "velocity_skew": 0.0}),
     "push in on the left side": ((-W / 2, 0.0), (1, 0), {
@@ -196,7 +198,8 @@ def test_triangle_hypotenuse_features():
     assert out.features["radial_angle"] == pytest.approx(0.0, abs=3)
     back = run([Push(0.5, (0.0, 0.0), (-H, -W))], tri, seed=5)[0][0]
     assert abs(back.features["radial_angle"]) == pytest.approx(180.0, abs=3)
-    assert out.features["box_corner_distance"] == pytest.approx(np.hypot(W, H) / 2 / H, abs=1e-3)
+    assert out.features["box_corner_distance"] == pytest.approx(np.hypot(W, H) / 2 / REACH,
+                                                                abs=1e-3)
 
 
 def test_cross_corner_distance_uses_the_current_path():
@@ -262,3 +265,34 @@ def test_impulse_is_frozen_and_thresholds_are_validated():
         imp.magnitude = 0.0  # type: ignore[misc]
     with pytest.raises(ValueError, match="off_threshold <= on_threshold"):
         ForcePreprocessor(on_threshold=1.0, off_threshold=2.0)
+
+
+def test_previous_features_carry_the_previous_impulses_values():
+    """`previous X` in a rule file: the value X had at the previous impulse (the shipped
+    `previous_radial_angle`, `previous_corner_distance`), missing at the first one."""
+    pushes = [Push(0.5, (W / 2, H / 2), (-W, -H)), Push(2.0, (-W / 2, -H / 2), (W, H))]
+    first, second = run(pushes)[0]
+    assert first.features["previous_radial_angle"] is None
+    assert first.features["previous_quadrant"] == "none"
+    assert second.features["previous_radial_angle"] == pytest.approx(
+        first.features["radial_angle"])
+    assert second.features["previous_corner_distance"] == pytest.approx(
+        first.features["corner_distance"])
+    assert abs(second.features["previous_radial_angle"]) > 170  # it pushed in
+    assert second.features["previous_quadrant"] == "opposite"
+
+
+def test_noise_that_crosses_the_threshold_with_no_mean_force_is_no_impulse():
+    """A noisy sensor (1 N per axis) crosses 3 N often and seldom stays under 1.5 N long
+    enough to end a window: such windows have no mean force, and are dropped."""
+    imps, _, _ = run([Push(1.0, (W / 2, 0.0), (1, 0), peak=0.0)], t_total=30.0, noise=1.0)
+    assert imps == []
+
+
+def test_a_lean_is_not_anyones_previous_impulse():
+    pushes = [Push(0.5, (W / 2, 0.0), (1, 0)), Push(1.5, (W / 2, 0.0), (1, 0), duration=4.0),
+              Push(6.0, (-W / 2, 0.0), (-1, 0))]
+    imps, _, _ = run(pushes)
+    assert [i.truncated for i in imps] == [False, True, False]
+    assert imps[2].previous is not None and imps[2].previous.t_end == imps[0].t_end
+    assert imps[2].features["previous_side"] == "opposite"

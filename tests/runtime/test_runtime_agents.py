@@ -27,7 +27,8 @@ def test_token_passes_only_when_the_runner_up_beats_the_holder_and_the_floor_hol
     rig = Rig("triangle")
     floor = PROGRAM.agents["triangle"].floor
     rig.run(1.0)
-    rig.push((-0.15, -0.10), (-10.0, -7.0))  # out at a corner: the rectangle gains
+    # a brief pull out at a corner (a deliberate one would be enough to switch): it gains
+    rig.push((-0.15, -0.10), (-10.0, -7.0), duration=0.1)
     rig.run(0.5)
     assert rig.shape() == "triangle"
     runner = rig.net.value(keys.RUNNER_UP)
@@ -68,16 +69,13 @@ def test_the_signed_agent_moves_both_ways():
     rig.push((0.09, 0.03), (0.0, 12.0))  # out across the motion on an arm edge
     rig.run(0.2)
     assert rig.confidence("thick") > 0
-    rig.push((0.03, 0.08), (12.0, 0.0))  # and the other axis: alternating
-    rig.run(0.2)
-    rig.push((-0.09, 0.03), (0.0, 12.0))
+    rig.push((0.03, 0.08), (12.0, 0.0))  # and again, on another arm: one step up
     rig.run(0.2)
     rig.push((0.09, 0.03), (0.0, -12.0))  # in across the motion
     rig.run(0.2)
     assert rig.confidence("thick") < 0
-    for point in ((0.03, 0.08), (-0.09, 0.03)):
-        rig.push(point, (-12.0, 0.0) if point[0] > 0 else (0.0, -12.0))
-        rig.run(0.2)
+    rig.push((-0.09, 0.03), (0.0, -12.0))  # and again: one step down
+    rig.run(0.2)
     steps = [(e["from"], e["to"]) for e in rig.events.of_kind("param") if e["agent"] == "thick"]
     assert steps == [(0.06, 0.07), (0.07, 0.06)]
 

@@ -90,9 +90,8 @@ def test_push_on_the_top_side_is_detected_once_with_its_force(pushed):
     assert len(impulses) == 1
     event = impulses[0]
     operator = pushed.backend.physics.operator
-    zero = np.zeros(2)
     ts = np.linspace(event["t_start"], event["t"], 2001)
-    applied = np.mean([operator.force(s, zero, zero) for s in ts], axis=0)
+    applied = np.mean([operator.applied(s) for s in ts], axis=0)
     detected = np.array(event["force"])
     error = abs(np.linalg.norm(detected) / np.linalg.norm(applied) - 1.0)
     angle = math.degrees(math.atan2(detected[0], detected[1]))  # from straight up

@@ -33,12 +33,13 @@ def example(shape: str, backend: str):
 
 
 @BOTH_BACKENDS
-@pytest.mark.parametrize("shape", ["diamond", "ellipse"])
-def test_the_gesture_reaches_the_new_shape_and_back(backend, shape):
+@pytest.mark.parametrize(("shape", "impulses"), [("diamond", 2), ("ellipse", 1)])
+def test_the_gesture_reaches_the_new_shape_and_back(backend, shape, impulses):
     result = example(shape, backend)
     assert shape_changes(result) == [("rectangle", shape), (shape, "rectangle")]
     first = result.events.of_kind("shape")[0]["t"]
-    assert impulses_before(result, first) == 2  # the documented two-impulse gesture
+    # the documented gestures: two neighbouring sides' middles; one firm push across a corner
+    assert impulses_before(result, first) == impulses
     assert result.events.of_kind("param") == []
     start = result.events.of_kind("start")[0]
     assert shape in start["families"] and start["family_colors"][shape]

@@ -76,7 +76,7 @@ def test_thickness_example_thickens_then_thins_the_cross(backend):
 def test_pick_example_reaches_pick_and_place(backend):
     result = replay("pick", backend=backend)
     assert shape_changes(result) == [("rectangle", "pick")]
-    assert impulses_before(result, result.events.of_kind("shape")[0]["t"]) == 2
+    assert impulses_before(result, result.events.of_kind("shape")[0]["t"]) == 1  # firm
 
 
 def test_same_script_and_seed_give_identical_logs(tmp_path):
@@ -164,4 +164,6 @@ def test_a_trackball_gives_the_same_decisions_as_the_wrist_sensor():
     rows = by_ball.trace.rows
     x, x_ref, fx = (by_ball.trace.columns.index(c) for c in ("x", "x_ref", "fx"))
     assert max(abs(row[x] - row[x_ref]) for row in rows) < 1e-9
-    assert max(abs(row[fx]) for row in rows) < 2.5  # sensor noise only (0.3 N), no 10 N push
+    felt = [abs(row[fx]) for row in rows if row[fx] is not None]  # None: not read yet
+    assert len(felt) >= len(rows) - 1
+    assert max(felt) < 2.5  # sensor noise only (0.3 N), no 10 N push
