@@ -100,11 +100,14 @@ def run(args: argparse.Namespace) -> int:
         rows = perception.summarise(part, gestures)
         title = (f"perception on the {split} split: {args.trials} performances of each "
                  f"gesture, {runs * perception.PROTOCOL_LAPS} laps of each protocol, "
-                 f"{args.backend} backend, seed {args.seed}, rules {_name(args, rules)}"
+                 f"{args.backend} backend, seed {args.seed}, rules {_name(args, rules)}, "
+                 f"gestures of {_gesture_source(setup)}"
                  + (f", without {', '.join(args.without + args.ablate)}"
                     if args.without or args.ablate else ""))
         print(perception.render_table(rows, title=title))
         print()
+    if len(splits) == 2:
+        print(_gap(outcomes, perception))
     if args.keep is not None:
         bad = [o.trial for o in outcomes if not perception.went_right(o)]
         for trial in bad:
@@ -127,6 +130,26 @@ def run(args: argparse.Namespace) -> int:
             print(f"nudge bench: cannot write {args.json}: {error}", file=sys.stderr)
             return 2
     return 0
+
+
+def _gap(outcomes, perception) -> str:
+    """Train against test success over every gesture: a gap is overfitting, a defect."""
+    share = {}
+    for split in ("train", "test"):
+        part = [o for o in outcomes if o.trial.split == split and o.trial.kind == "gesture"]
+        share[split] = 100.0 * sum(o.success for o in part) / max(len(part), 1)
+    gap = share["train"] - share["test"]
+    verdict = "within" if abs(gap) <= 2.0 else "OVER"
+    return (f"success over every gesture: train {share['train']:.1f} %, test "
+            f"{share['test']:.1f} %, a gap of {gap:+.1f} points ({verdict} the 2 points "
+            f"allowed)\n")
+
+
+def _gesture_source(setup) -> str:
+    from nudge.rules import rules_dir
+
+    return "the shipped rules" if Path(setup.gestures) == rules_dir().resolve() \
+        else setup.gestures
 
 
 def _name(args: argparse.Namespace, rules: Path | None) -> str:

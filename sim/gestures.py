@@ -161,10 +161,15 @@ def parse_gestures(text: str, source: str, catalog: FamilyCatalog) -> list[Gestu
         try:
             spec = GestureSpec.model_validate(item)
         except ValidationError as error:
+            errors = error.errors()
+            if len(errors) > 1:  # a bad place also empties `places`: say the first thing
+                errors = [e for e in errors if e["loc"] != ("places",)] or errors
+            name = item.get("name") if isinstance(item, dict) else None
             problems = "; ".join(
                 f"gestures.{index}.{'.'.join(str(p) for p in e['loc'])}: "
-                f"{e['msg'].removeprefix('Value error, ')}" for e in error.errors())
-            raise GestureError(f"{source}: {problems}") from None
+                f"{e['msg'].removeprefix('Value error, ')}" for e in errors)
+            raise GestureError(f"{source}: {problems}"
+                               + (f" (gesture '{name}')" if name else "")) from None
         gesture = Gesture(spec, source)
         _check_names(gesture, index, catalog)
         out.append(gesture)
@@ -192,7 +197,7 @@ def _check_names(gesture: Gesture, index: int, catalog: FamilyCatalog) -> None:
         try:
             PlacePlanner(catalog, spec.start).resolve(place, params, np.random.default_rng(0))
         except GestureError as error:
-            raise GestureError(f"{where}.places.{k}.{error}") from None
+            raise GestureError(f"{where}.places.{k}.{error} (gesture '{spec.name}')") from None
 
 
 @dataclass(frozen=True)
@@ -217,7 +222,7 @@ class PlacePlanner:
                 rng: np.random.Generator) -> Aim:
         path = self._path(self.family, params)
         if (place.at is None) == (place.segment is None):
-            raise GestureError("give exactly one of 'at' (a vertex) or 'segment'")
+            raise GestureError("at: give exactly one of 'at' (a vertex) or 'segment'")
         if place.at is not None:
             point = self._vertex(place.at, params, "at")
         else:
@@ -238,7 +243,7 @@ class PlacePlanner:
         names = [v.name for v in fam.vertices]
         if vertex not in names:
             raise GestureError(f"{field}: family '{family}' has no vertex '{vertex}'"
-                               f"{suggest(vertex, names)}; it has {', '.join(names)}")
+                               f"{suggest(vertex, names)} (it has: {', '.join(names)})")
         clamped, _ = self.catalog.clamp(family, params)
         v = fam.vertices[names.index(vertex)]
         return np.array([float(v.x(clamped, None)), float(v.z(clamped, None))])
@@ -252,8 +257,8 @@ class PlacePlanner:
             index = next((i for i, p in enumerate(fam.pieces) if p.name == name), None)
             if index is None:
                 raise GestureError(f"segment: family '{self.family}' has no segment '{name}'"
-                                   f"{suggest(name, fam.segment_names)}; it has "
-                                   f"{', '.join(fam.segment_names) or 'none named'}")
+                                   f"{suggest(name, fam.segment_names)} (it has: "
+                                   f"{', '.join(fam.segment_names) or 'none named'})")
         else:
             a, b = place.segment
             for end in (a, b):

@@ -175,16 +175,17 @@ def run_trial(trial: Trial, setup: Setup, *, keep: Path | None = None) -> Outcom
                                "shape": session.traj.family,
                                "params": {k: round(v, 6) for k, v in session.traj.params.items()}})
         write_run(keep, session.events, session.recorder)
-        script = replay_script(trial, session)
+        script = replay_script(trial, session, setup)
         if script is not None:
             (keep / "script.yaml").write_text(script, encoding="utf-8")
     return outcome
 
 
-def replay_script(trial: Trial, session: Session) -> str | None:
-    """The trial as an impulse script for `nudge sim`: the same start, seed and noise, and
-    each push the operator gave at the time it gave it, so that the replay is the same run.
-    None for a resting hand, whose slow lean no script profile describes."""
+def replay_script(trial: Trial, session: Session, setup: Setup) -> str | None:
+    """The trial as an impulse script for `nudge sim`: the same start, seed, noise, rules and
+    backend, and each push the operator gave at the time it gave it, so that the replay is
+    the same run. None for a resting hand, whose slow lean no script profile describes. An
+    ablation is not something a script can say: the description says it was one."""
     operator = session.operator
     if isinstance(operator, Performer):
         pushes = operator.performance.pushes
@@ -195,18 +196,23 @@ def replay_script(trial: Trial, session: Session) -> str | None:
         pushes = [(e.t, e.force, e.duration, e.profile) for e in operator.events]
         what = f"the perception benchmark's {trial.kind} protocol, {trial.split} run {trial.index}"
     script = session.script
+    if setup.mechanisms or setup.without:
+        what += (f" (run with {', '.join(setup.mechanisms + setup.without)} taken out: "
+                 "nudge sim replays it with every agent and rule)")
     data = {
         "description": what,
         "start": {"shape": script.start.shape,
                   **{k: round(v, 6) for k, v in script.start.params.items()}},
         "period": round(script.period, 6),
         "duration": round(session.network.scheduler.now, 3),
-        "seed": script.seed, "noise": round(script.noise, 6), "backend": "kinematic",
+        "seed": script.seed, "noise": round(script.noise, 6), "backend": setup.backend,
         "impulses": [{"label": f"f{k}", "at": round(t, 6),
                       "force": [round(float(f[0]), 4), round(float(f[1]), 4)],
                       "duration": round(d, 6), "profile": profile}
                      for k, (t, f, d, profile) in enumerate(pushes, start=1)],
     }
+    if Path(setup.rules).resolve() != rules_dir().resolve():
+        data["rules"] = setup.rules  # absolute: the script may be replayed from anywhere
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
 
 
