@@ -14,7 +14,7 @@ file and the field.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path as FilePath
 from typing import Literal
@@ -321,7 +321,3 @@ def _point_along(path: Path, first: int, count: int, distance: float) -> np.ndar
             return seg.start + u * (seg.end - seg.start)
         distance -= seg.length
     raise AssertionError("unreachable")
-
-
-def gesture_names(gestures: Iterable[Gesture]) -> list[str]:
-    return [g.name for g in gestures]
