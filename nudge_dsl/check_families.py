@@ -496,17 +496,25 @@ def _primitive(ctx: Context, node: ast.Geometry) -> Checked | None:
     return Checked(dimension)
 
 
-def _previous(ctx: Context, node: ast.Geometry) -> Checked | None:
-    """`previous X`: X's value at the previous impulse, of X's own type."""
+def _source_feature(ctx: Context, node: ast.Geometry):
+    """The feature a `previous X` or `X against previous` reads, or E101 and None."""
     name = node.feature.text
     source = ctx.program.features.get(name)
     if source is None or not ctx.visible(name, node.feature.span):
         ctx.error("E101", f"undefined feature '{name}'{suggest(name, ctx.program.features)}",
                   node.feature.span)
         return None
+    return source
+
+
+def _previous(ctx: Context, node: ast.Geometry) -> Checked | None:
+    """`previous X`: X's value at the previous impulse, of X's own type."""
+    source = _source_feature(ctx, node)
+    if source is None:
+        return None
     if source.rate_of is not None:
-        ctx.error("E117", f"'{name}' is a blackboard value, not a feature of an impulse: "
-                  "it has no previous impulse's value", node.feature.span)
+        ctx.error("E117", f"'{source.name}' is a blackboard value, not a feature of an "
+                  "impulse: it has no previous impulse's value", node.feature.span)
         return None
     if source.dimension is None:
         return Checked(None, tuple(source.values))
@@ -514,12 +522,10 @@ def _previous(ctx: Context, node: ast.Geometry) -> Checked | None:
 
 
 def _against(ctx: Context, node: ast.Geometry) -> Checked | None:
-    name = node.feature.text
-    source = ctx.program.features.get(name)
-    if source is None or not ctx.visible(name, node.feature.span):
-        ctx.error("E101", f"undefined feature '{name}'{suggest(name, ctx.program.features)}",
-                  node.feature.span)
+    source = _source_feature(ctx, node)
+    if source is None:
         return None
+    name = source.name
     definition = source.decl.definition
     if not (isinstance(definition, ast.Geometry)
             and definition.primitive in ("nearest_corner", "nearest_segment")):
