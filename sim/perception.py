@@ -331,10 +331,6 @@ def trials_for(gestures: Iterable[Gesture], splits: Sequence[str], n: int,
     return out
 
 
-def _init_worker() -> None:
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-
 def run_trials(trials: Sequence[Trial], setup: Setup, *, workers: int = 1,
                progress: Callable[[int, int], None] | None = None) -> list[Outcome]:
     """Every trial's outcome, in the order given, whatever the number of workers: each
@@ -348,8 +344,7 @@ def run_trials(trials: Sequence[Trial], setup: Setup, *, workers: int = 1,
         return out
     os.environ["OPENBLAS_NUM_THREADS"] = "1"  # read by each worker's numpy as it starts
     results: list[Outcome | None] = [None] * len(trials)
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
-                             initializer=_init_worker) as pool:
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
         futures = {pool.submit(run_trial, trial, setup): k for k, trial in enumerate(trials)}
         for done, future in enumerate(as_completed(futures), start=1):
             results[futures[future]] = future.result()

@@ -84,7 +84,6 @@ class Performance:
     pushes: list[tuple[float, tuple[float, float], float, str]] = field(default_factory=list)
     reached: float | None = None  # [s] first time the robot's path was what was wanted
     impulses_to_intent: int | None = None
-    gave_up: float | None = None  # [s]
 
 
 class _Pusher:
@@ -220,8 +219,6 @@ class Performer:
         if reached:
             self.performance.reached = t
             self.performance.impulses_to_intent = len(self.performance.fired)
-        else:
-            self.performance.gave_up = t
 
     def _plan(self, t: float) -> _Push:
         self._planned_at = t
