@@ -52,36 +52,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nudge.dsl import NudgeError
     from nudge.sim import perception
-    from nudge.sim.gestures import GestureError
+
+    from .rule_folders import Refused, chosen_folder, setup_and_gestures
 
     if args.trials < 0 or args.laps < 0 or args.seed < 0:
         print("nudge bench: --trials, --laps and --seed must not be negative", file=sys.stderr)
         return 2
-    rules = args.rules
-    if args.variant is not None:
-        from nudge.variants import variant_dir
-
-        try:
-            rules = variant_dir(args.variant)
-        except ValueError as error:
-            print(f"nudge bench: {error}", file=sys.stderr)
-            return 2
-    if rules is not None and not rules.is_dir():
-        print(f"nudge bench: {rules}: no such folder", file=sys.stderr)
-        return 2
     try:
-        setup = perception.make_setup(rules, backend=args.backend, seed=args.seed,
-                                      mechanisms=args.ablate, without=args.without)
-        gestures = perception.gestures_of(setup)
-    except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
-        return 1
-    except (GestureError, ValueError) as error:
-        print(f"nudge bench: {error}", file=sys.stderr)
-        return 1
+        rules = chosen_folder("bench", args.rules, args.variant)
+        setup, gestures = setup_and_gestures("bench", rules, backend=args.backend,
+                                             seed=args.seed, mechanisms=args.ablate,
+                                             without=args.without)
+    except Refused as refused:
+        return refused.code
     if args.gesture:
         gestures = tuple(g for g in gestures if any(w in g.name for w in args.gesture))
         if not gestures:
@@ -148,8 +132,9 @@ def _gap(outcomes, perception) -> str:
 def _gesture_source(setup) -> str:
     from nudge.rules import rules_dir
 
-    return "the shipped rules" if Path(setup.gestures) == rules_dir().resolve() \
-        else setup.gestures
+    if Path(setup.gestures) == rules_dir().resolve():
+        return "the shipped rules"
+    return "the rules folder" if setup.gestures == setup.rules else setup.gestures
 
 
 def _name(args: argparse.Namespace, rules: Path | None) -> str:

@@ -7,6 +7,7 @@ Values stay as written (number and unit); conversion to SI happens in `units`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,12 +30,29 @@ class Name:
 
 
 @dataclass(frozen=True, slots=True)
+class TuneRange:
+    """`tune [low, high]` after a number: where a tuner may move it. A bound written bare
+    has unit None and takes the number's unit."""
+
+    low: float
+    low_unit: str | None
+    high: float
+    high_unit: str | None
+    span: Span
+    low_span: Span
+    high_span: Span
+
+
+@dataclass(frozen=True, slots=True)
 class Quantity:
-    """A number as written, with its unit symbol (None when written bare)."""
+    """A number as written, with its unit symbol (None when written bare). `number` is the
+    span of the digits alone, which a tuner rewrites in place."""
 
     value: float
     unit: str | None
     span: Span
+    tune: TuneRange | None = None
+    number: Span | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -316,3 +334,15 @@ def walk_tests(condition: Condition):
     else:
         for operand in condition.operands:
             yield from walk_tests(operand)
+
+
+def quantities(node):
+    """Every `Quantity` inside a node, a tree of these dataclasses and tuples."""
+    if isinstance(node, Quantity):
+        yield node
+    elif isinstance(node, tuple):
+        for child in node:
+            yield from quantities(child)
+    elif dataclasses.is_dataclass(node) and not isinstance(node, (Span, Name, TuneRange)):
+        for item in dataclasses.fields(node):
+            yield from quantities(getattr(node, item.name))

@@ -137,6 +137,9 @@ def _step(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting, parameter) ->
         ctx.error("E114", f"the step must be {need}, got {setting.value.value:g}",
                   setting.value.span)
         return None
+    if step is not None:
+        ctx.tunable(setting.value, f"{decl.name.text}.step", lambda x: x * step > 0,
+                    "a step keeps its sign")
     return step
 
 
@@ -170,18 +173,26 @@ def _setting(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting):
         if seconds is not None and seconds <= 0:
             ctx.error("E108", f"half-life must be positive, got {value.value:g}", value.span)
             return None
+        if seconds is not None:
+            ctx.tunable(value, f"{decl.name.text}.half_life", lambda x: x > 0,
+                        "a half-life must be positive")
         return seconds
     number = ctx.si(value, DIMENSIONLESS, f"'{key}'")
     if number is None:
         return None
-    limits = {"threshold": ("E109", 0.0 < number < 1.0, "inside (0, 1)"),
-              "floor": ("E110", 0.0 <= number <= 1.0, "inside [0, 1]"),
-              "reflex_level": ("E109", 0.0 < number <= 1.0, "inside (0, 1]")}
-    code, ok, where = limits[key]
-    if not ok:
+    code, ok, where = _LIMITS[key]
+    if not ok(number):
         ctx.error(code, f"{key.replace('_', ' ')} must lie {where}, got {number:g}", value.span)
         return None
+    ctx.tunable(value, f"{decl.name.text}.{key}", ok,
+                f"{key.replace('_', ' ')} must lie {where}")
     return number
+
+
+# setting -> (code, whether a value is allowed, where it must lie)
+_LIMITS = {"threshold": ("E109", lambda x: 0.0 < x < 1.0, "inside (0, 1)"),
+           "floor": ("E110", lambda x: 0.0 <= x <= 1.0, "inside [0, 1]"),
+           "reflex_level": ("E109", lambda x: 0.0 < x <= 1.0, "inside (0, 1]")}
 
 
 def _otherwise(ctx: Context, decl: ast.AgentDecl, value, wrong: str, span: ast.Span):
@@ -193,31 +204,37 @@ def _otherwise(ctx: Context, decl: ast.AgentDecl, value, wrong: str, span: ast.S
     if not isinstance(value, ast.Confidence):
         ctx.error("E115", f"{wrong}; a reflex change cannot be a default", span)
         return None
-    amount = _amount(ctx, decl, value)
+    amount = _amount(ctx, decl, value, f"{decl.name.text}.otherwise")
     return None if amount is None else Otherwise(value.verb, amount)
 
 
-def _amount(ctx: Context, decl: ast.AgentDecl, action: ast.Confidence) -> float | None:
+def _amount(ctx: Context, decl: ast.AgentDecl, action: ast.Confidence,
+            label: str) -> float | None:
     verbs = _VERBS["sensor" if decl.kind == "sensor" else "other"]
     if action.verb not in verbs:
         ctx.error("E115", f"a {KIND_WORDS[decl.kind]} agent cannot '{action.verb}'; it can: "
                   f"{', '.join(verbs)}", action.span)
         return None
-    return _unit_interval(ctx, action.amount, f"the amount to {action.verb}")
+    return _unit_interval(ctx, action.amount, f"the amount to {action.verb}", label)
 
 
-def _unit_interval(ctx: Context, quantity: ast.Quantity, what: str) -> float | None:
+def _unit_interval(ctx: Context, quantity: ast.Quantity, what: str,
+                   label: str) -> float | None:
     number = ctx.si(quantity, DIMENSIONLESS, what)
     if number is not None and not 0.0 <= number <= 1.0:
         ctx.error("E107", f"{what} must lie in [0, 1], got {number:g}", quantity.span)
         return None
+    if number is not None:
+        ctx.tunable(quantity, label, lambda x: 0.0 <= x <= 1.0, f"{what} must lie in [0, 1]")
     return number
 
 
 def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> CheckedRule | None:
     before = len(ctx.diagnostics)
     features = [name for name in (_test(ctx, t) for t in ast.walk_tests(rule.condition)) if name]
-    weight = 1.0 if rule.weight is None else _unit_interval(ctx, rule.weight, "a rule weight")
+    label = f"{decl.name.text}.{rule.label(index)}"
+    weight = 1.0 if rule.weight is None else _unit_interval(ctx, rule.weight, "a rule weight",
+                                                            f"{label}.weight")
     reflex, amount, verb = None, 0.0, "change"
     if rule.kind == "reflex":
         if not isinstance(rule.action, ast.Change):
@@ -227,7 +244,7 @@ def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> Chec
             ctx.error("E115", "a sensor agent only publishes a value; it has no reflexes",
                       rule.span)
         else:
-            reflex = _reflex(ctx, rule.action, features)
+            reflex = _reflex(ctx, rule.action, features, label)
         if rule.weight is not None:
             ctx.error("E115", "a reflex has no weight: it fires whole or not at all (see "
                       "'reflex_level')", rule.weight.span)
@@ -235,7 +252,8 @@ def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> Chec
         ctx.error("E115", "a rule that changes a parameter at once must be written "
                   "'reflex ...', not 'rule ...'", rule.span)
     else:
-        verb, amount = rule.action.verb, _amount(ctx, decl, rule.action)
+        verb, amount = rule.action.verb, _amount(ctx, decl, rule.action,
+                                                 f"{label}.{rule.action.verb}")
     if len(ctx.diagnostics) > before:
         return None
     return CheckedRule(rule.label(index), rule.kind, rule.condition, verb, amount or 0.0,
@@ -280,7 +298,7 @@ def _test(ctx: Context, test: ast.Test) -> str | None:
     return name
 
 
-def _reflex(ctx: Context, change: ast.Change, features: list[str]) -> Reflex | None:
+def _reflex(ctx: Context, change: ast.Change, features: list[str], label: str) -> Reflex | None:
     parameter = ctx.program.parameters.get(change.parameter.text)
     if parameter is None or not ctx.visible(change.parameter.text, change.parameter.span):
         ctx.error("E101", f"undefined parameter '{change.parameter.text}'"
@@ -315,6 +333,12 @@ def _reflex(ctx: Context, change: ast.Change, features: list[str]) -> Reflex | N
         return None
     if change.at_most is not None and at_most is None:
         return None
+    ctx.tunable(change.by, f"{label}.by", lambda x: x * by > 0,
+                "a reflex's change keeps its sign (else it would act the other way)")
+    for quantity, value, part in ((change.per, per, "per"), (change.at_most, at_most,
+                                                             "at_most")):
+        if quantity is not None and value is not None:
+            ctx.tunable(quantity, f"{label}.{part}", lambda x: x > 0, f"'{part}' is positive")
     return Reflex(parameter.name, by, per, change.per_feature.text if change.per_feature
                   else None, at_most)
 

@@ -9,13 +9,14 @@ stops at the first one, so a user fixes a file in one go.
 from __future__ import annotations
 
 import difflib
+import math
 from pathlib import Path
 
 from . import ast
 from .diagnostics import Diagnostic
 from .fuzzy import LOGICS, SHAPES, canonical
 from .loader import Loaded
-from .model import Feature, FuzzySet, Parameter, Program
+from .model import Feature, FuzzySet, Parameter, Program, Tunable
 from .units import DIMENSIONLESS, TIME, Dimension, describe, example_unit, parse_unit
 
 
@@ -28,6 +29,8 @@ class Context:
         self.program = Program(files=tuple(loaded.files))
         self.origin: dict[str, Path] = {}  # definition name -> resolved file it lives in
         self.family_origin: dict[str, Path] = {}  # families have a namespace of their own
+        self.untunable: set[ast.Span] = set()  # numbers whose `tune` is E123 (see `_untunable`)
+        self._tune_si: dict[ast.Span, tuple[float, float]] = {}  # checked ranges, in SI
 
     def error(self, code: str, message: str, span: ast.Span) -> None:
         self.diagnostics.append(Diagnostic(code, message, span))
@@ -49,7 +52,58 @@ class Context:
                 quantity.span,
             )
             return None
+        if quantity.tune is not None and quantity.number not in self.untunable:
+            self._tune_range(quantity, what)
         return quantity.value * unit.scale
+
+    def _tune_range(self, quantity: ast.Quantity, what: str) -> None:
+        """Both ends of a `tune [low, high]` in the number's dimension, low below high, and
+        the number itself inside: a range checked here waits for `tunable`."""
+        tune, unit = quantity.tune, parse_unit(quantity.unit)
+        ends = []
+        for bound, symbol, span, end in ((tune.low, tune.low_unit, tune.low_span, "low"),
+                                         (tune.high, tune.high_unit, tune.high_span, "high")):
+            bound_unit = parse_unit(symbol if symbol is not None else quantity.unit)
+            if bound_unit.dimension != unit.dimension:
+                self.error("E106", f"the {end} end of the tune range of {what} is "
+                           f"{_a(describe(bound_unit.dimension))}, but the number is "
+                           f"{_a(describe(unit.dimension))}", span)
+                return
+            ends.append(bound * bound_unit.scale)
+        low, high = ends
+        shown = _written(low / unit.scale, high / unit.scale, quantity.unit)
+        if not low < high:
+            self.error("E122", f"a tune range runs from low to high, but {shown} does not",
+                       tune.span)
+        elif not low <= quantity.value * unit.scale <= high:
+            self.error("E122", f"{what} is {_fmt(quantity.value)}"
+                       f"{' ' + quantity.unit if quantity.unit else ''}, outside its tune "
+                       f"range {shown}", quantity.span)
+        else:
+            self._tune_si[quantity.number] = (low, high)
+
+    def tune_range_si(self, quantity: ast.Quantity) -> tuple[float, float] | None:
+        """The checked tune range of a number, in SI; None when it has none (or a bad one)."""
+        return self._tune_si.get(quantity.number) if quantity.tune is not None else None
+
+    def tunable(self, quantity: ast.Quantity, label: str, allowed, rule: str) -> None:
+        """Register a tunable number whose whole range the place allows: `allowed(x)` says
+        whether the SI value x may stand here, `rule` says in words what may."""
+        ends = self.tune_range_si(quantity)
+        if ends is None:
+            return
+        unit = parse_unit(quantity.unit)
+        bad = False
+        for end, span in zip(ends, (quantity.tune.low_span, quantity.tune.high_span),
+                             strict=True):
+            if not allowed(end):
+                bad = True
+                self.error("E122", f"the tune range of '{label}' reaches "
+                           f"{_fmt(end / unit.scale)}"
+                           f"{' ' + quantity.unit if quantity.unit else ''}, but {rule}", span)
+        if not bad:
+            self.program.tunables.append(
+                Tunable(label, quantity, ends[0] / unit.scale, ends[1] / unit.scale))
 
     def visible(self, name: str, span: ast.Span) -> bool:
         """Whether the file at `span` can see the definition called `name`."""
@@ -67,6 +121,10 @@ def _fmt(value: float) -> str:
     return f"{value:g}"
 
 
+def _written(low: float, high: float, unit: str | None) -> str:
+    return f"[{_fmt(low)}, {_fmt(high)}]" + (f" {unit}" if unit else "")
+
+
 def suggest(word: str, choices) -> str:
     close = difflib.get_close_matches(word, list(choices), n=1)
     return f"; did you mean '{close[0]}'?" if close else ""
@@ -78,6 +136,7 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
     from .check_families import check_families
 
     ctx = Context(loaded)
+    _untunable(ctx)
     seen: dict[str, tuple[str, ast.Span]] = {}  # features and parameters: blackboard names
     agents: dict[str, tuple[str, ast.Span]] = {}
     for rule_file in loaded.files:
@@ -98,9 +157,31 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
     _keywords(ctx)
     check_families(ctx)
     check_agents(ctx)
+    ctx.program.tunables.sort(key=lambda t: (str(t.quantity.span.path), t.quantity.span.line,
+                                             t.quantity.span.column))
     ctx.diagnostics.sort(key=Diagnostic.sort_key)
     errors = [d for d in ctx.diagnostics if d.code.startswith("E")]
     return (None if errors else ctx.program), ctx.diagnostics
+
+
+def _untunable(ctx: Context) -> None:
+    """`tune` is for the numbers that weigh evidence: agent settings, rule amounts and
+    weights, reflex changes and fuzzy-set values. Domains, defaults, families and the
+    workspace say what the world is; a tuner has no business moving them."""
+    for rule_file in ctx.loaded.files:
+        for item in rule_file.items:
+            if isinstance(item, ast.FeatureDecl):
+                places = (item.domain, item.definition)
+            elif isinstance(item, ast.ParameterDecl | ast.FamilyDecl | ast.WorkspaceDecl):
+                places = (item,)
+            else:
+                continue
+            for quantity in ast.quantities(places):
+                if quantity.tune is not None:
+                    ctx.untunable.add(quantity.number)
+                    ctx.error("E123", "only agent settings, rule amounts and weights, reflex "
+                              "changes and fuzzy-set values can be tuned; this number says "
+                              "what the world is, not how to weigh evidence", quantity.tune.span)
 
 
 # Words that the parser reads as keywords exactly where a name would be referred to: after
@@ -241,7 +322,54 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
                 ctx.error("E105", f"{what}: {_fmt(arg.value)} {arg.unit or ''} lies outside the "
                           f"domain of '{feature}'".replace("  ", " "), arg.span)
                 return None
+    _tunable_set(ctx, decl, feature, values, domain, period)
     return membership
+
+
+def _tunable_set(ctx: Context, decl: ast.SetDecl, feature: str, values: list[float],
+                 domain: tuple[float, float], period: float | None) -> None:
+    """A set's tunable values may move only as far as keeps every choice a valid set: inside
+    the domain, and clear of their neighbours' ranges, so the values stay in order."""
+    if not any(arg.tune is not None for arg in decl.args):
+        return
+    shape, (lo, hi) = decl.shape.text, domain
+    ranges = [ctx.tune_range_si(arg) or (v, v) for arg, v in zip(decl.args, values,
+                                                                   strict=True)]
+    label = f"{feature}.{decl.name.text}"
+    if period is not None:
+        lows = canonical(shape, tuple(r[0] for r in ranges), period)
+        highs = canonical(shape, tuple(r[1] for r in ranges), period)
+        spread = max(r[1] for r in ranges) - min(r[0] for r in ranges)
+        if spread > period + 1e-12 or not all(lo <= m.centre <= hi for m in (lows, highs)):
+            first = next(arg for arg in decl.args if arg.tune is not None)
+            ctx.error("E122", f"the tune ranges of '{label}' let the set leave its circular "
+                      "domain or span more than one turn", first.tune.span)
+            return
+    for i, arg in enumerate(decl.args):
+        if arg.tune is None:
+            continue
+        if shape == "gaussian":
+            ok = (lambda x: lo <= x <= hi) if i == 0 else (lambda x: x > 0)
+            rule = ("a gaussian's mean lies in the domain" if i == 0
+                    else "a gaussian's sigma is positive")
+        else:
+            below = ranges[i - 1][1] if i > 0 else -math.inf
+            above = ranges[i + 1][0] if i + 1 < len(ranges) else math.inf
+            # the first value must stay below the last (a < c), unless the set is an interval
+            strict_below = i == len(ranges) - 1 and shape != "interval"
+            strict_above = i == 0 and shape != "interval"
+            first_of_last = ranges[-1][0] if strict_above else math.inf
+            last_of_first = ranges[0][1] if strict_below else -math.inf
+
+            def ok(x, below=below, above=above, first_of_last=first_of_last,
+                   last_of_first=last_of_first):
+                inside = period is not None or lo - 1e-12 <= x <= hi + 1e-12
+                return (inside and below <= x <= above and x < first_of_last
+                        and x > last_of_first)
+
+            rule = (f"{shape} needs {SHAPES[shape][1].split(':')[0]} inside the domain of "
+                    f"'{feature}', whatever its other values are tuned to")
+        ctx.tunable(arg, f"{label}.{i + 1}", ok, rule)
 
 
 def _parameter(ctx: Context, decl: ast.ParameterDecl) -> None:

@@ -46,6 +46,9 @@ CODES: dict[str, str] = {
     "E119": "a family that crosses itself",
     "E120": "a closed family that runs clockwise",
     "E121": "a family that leaves the workspace",
+    "E122": "a tune range that runs backwards, leaves out its own number, or reaches values "
+            "the setting does not allow",
+    "E123": "'tune' on a number that cannot be tuned",
     "W201": "part of a feature's domain is covered by no set",
     "W202": "rule can never fire",
     "W203": "unused set",

@@ -144,9 +144,29 @@ class Agent:
         return tuple(seen)
 
 
+@dataclass(frozen=True, slots=True)
+class Tunable:
+    """A number marked `tune [low, high]`: its name, where it is written and its range, in
+    the unit the number is written in (so that a tuned value is written back the same way)."""
+
+    label: str  # "rectangle.corner_out.excite", "rectangle.half_life", "corner_distance.near.1"
+    quantity: ast.Quantity
+    low: float
+    high: float
+
+    @property
+    def value(self) -> float:
+        return self.quantity.value
+
+    @property
+    def unit(self) -> str | None:
+        return self.quantity.unit
+
+
 @dataclass(slots=True)
 class Program:
     features: dict[str, Feature] = field(default_factory=dict)
+    tunables: list[Tunable] = field(default_factory=list)  # in file order
     parameters: dict[str, Parameter] = field(default_factory=dict)
     agents: dict[str, Agent] = field(default_factory=dict)
     families: dict[str, Family] = field(default_factory=dict)

@@ -67,7 +67,7 @@ KEYWORDS = frozenset({
     "level", "change", "by", "per", "at", "most", "is", "not", "very", "somewhat", "and",
     "or", "weight", "circular", "family", "closed", "open", "corner", "point", "segment",
     "around", "limit", "least", "workspace", "default", "distance", "to", "angle", "from",
-    "normal", "length", "nearest", "against", "previous", "path",
+    "normal", "length", "nearest", "against", "previous", "path", "tune",
 })
 
 
@@ -250,9 +250,23 @@ class _ToAst(Transformer):
         return ast.Logic(self._name(children[0]), _span(self.path, meta))
 
     def quantity(self, meta, children):
-        number, unit = children
+        number, unit, tune = children
+        # the quantity's own span stops at its unit: a diagnostic about the value points at
+        # the value, one about its range at the range
         return ast.Quantity(float(number), str(unit) if unit is not None else None,
-                            _span(self.path, meta))
+                            self._written(number, unit), tune=tune,
+                            number=_tspan(self.path, number))
+
+    def tune_range(self, meta, children):
+        low, low_unit, high, high_unit = children
+        return ast.TuneRange(float(low), str(low_unit) if low_unit is not None else None,
+                             float(high), str(high_unit) if high_unit is not None else None,
+                             _span(self.path, meta), self._written(low, low_unit),
+                             self._written(high, high_unit))
+
+    def _written(self, number: Token, unit: Token | None) -> ast.Span:
+        end = unit if unit is not None else number
+        return ast.Span(self.path, number.line, number.column, end.end_line, end.end_column)
 
     def domain(self, meta, children):
         return (children[0], children[1])

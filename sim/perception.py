@@ -15,13 +15,10 @@ every change of shape or parameter: none was asked for.
 from __future__ import annotations
 
 import math
-import os
 import zlib
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
-from functools import cache
-from multiprocessing import get_context
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +32,7 @@ from nudge.runtime.paths import FamilyCatalog, PathParams
 from .ablation import ablate
 from .gestures import Gesture, gesture_files, load_gestures
 from .performer import Disturbances, Performer, Style
+from .pools import make_pool
 from .recorder import write_run
 from .replay import Session, assemble
 from .script import Script, Start
@@ -93,7 +91,7 @@ class Setup:
     without: tuple[str, ...] = ()  # agents left out
 
 
-@cache
+@lru_cache(maxsize=8)  # a tuning study loads a new rule set every trial
 def _world(setup: Setup) -> tuple[Program, FamilyCatalog, tuple[Gesture, ...]]:
     program = load_program([Path(setup.rules)])
     program = ablate(program, mechanisms=setup.mechanisms, without=setup.without)
@@ -335,22 +333,11 @@ def run_trials(trials: Sequence[Trial], setup: Setup, *, workers: int = 1,
                progress: Callable[[int, int], None] | None = None) -> list[Outcome]:
     """Every trial's outcome, in the order given, whatever the number of workers: each
     trial draws everything from its own seed."""
-    if workers <= 1:
-        out = []
-        for k, trial in enumerate(trials):
-            out.append(run_trial(trial, setup))
-            if progress:
-                progress(k + 1, len(trials))
-        return out
-    os.environ["OPENBLAS_NUM_THREADS"] = "1"  # read by each worker's numpy as it starts
-    results: list[Outcome | None] = [None] * len(trials)
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(run_trial, trial, setup): k for k, trial in enumerate(trials)}
-        for done, future in enumerate(as_completed(futures), start=1):
-            results[futures[future]] = future.result()
-            if progress:
-                progress(done, len(trials))
-    return [r for r in results if r is not None]
+    pool = make_pool(workers)
+    try:
+        return pool.map(run_trial, [(trial, setup) for trial in trials], progress)
+    finally:
+        pool.close()
 
 
 @dataclass

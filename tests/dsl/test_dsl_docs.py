@@ -115,11 +115,79 @@ def tutorial_copy(root: Path) -> Path:
     copied in, then the page's files written next to them."""
     target = root / tutorial_folder_name()
     target.mkdir()
-    for rule_file in sorted(rules_dir().glob("*.nudge")):
-        shutil.copy(rule_file, target / rule_file.name)
+    for rule_file in sorted(rules_dir().glob("*.nudge")) + sorted(rules_dir().glob("*.yaml")):
+        shutil.copy(rule_file, target / rule_file.name)  # the rules, and the gesture files
     for path, text in tutorial_files().items():
         (root / path).write_text(text, encoding="utf-8")
     return target
+
+
+MARKED = re.compile(r"^#\s*([\w-]+/[\w.-]+\.nudge), the lines marked for tuning\s*$")
+TUNE = re.compile(r" tune \[[^\]]*\]")
+
+
+def mark_for_tuning(root: Path) -> list[str]:
+    """Apply the tutorial's `# FOLDER/FILE.nudge, the lines marked for tuning` block: each
+    line with a `tune [...]` replaces the one line of the file that reads the same without
+    it. Returns the marked lines."""
+    [(_, text)] = [(n, t) for n, t in blocks("text") if MARKED.match(first_line(t))]
+    path = root / MARKED.match(first_line(text)).group(1)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    marked = [line for line in text.splitlines()[1:] if TUNE.search(line)]
+    for line in marked:
+        plain = TUNE.sub("", line)
+        hits = [i for i, old in enumerate(lines) if old == plain]
+        assert len(hits) == 1, f"{plain!r} should be one line of {path.name}, found {hits}"
+        lines[hits[0]] = line
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return marked
+
+
+def shown_command(word: str) -> list[str]:
+    """The arguments after `nudge` of the page's one `$ nudge WORD ... myshapes ...` line."""
+    found = [shlex.split(line[2:])[1:] for _, text in blocks("text")
+             for line in text.splitlines()
+             if line.startswith(f"$ nudge {word} ") and tutorial_folder_name() in line]
+    assert len(found) == 1, f"the tutorial should show one `$ nudge {word} ...`, got {found}"
+    return found[0]
+
+
+def test_the_tutorial_tunes_its_marked_numbers(tmp_path, monkeypatch, capsys):
+    """Step 7: the marked file checks clean, its tunable numbers are the marked ones, and the
+    page's `nudge tune` runs (a tiny study here: two trials, one performance a gesture)."""
+    folder = tutorial_copy(tmp_path)
+    marked = mark_for_tuning(tmp_path)
+    result = check_paths([folder])
+    assert not result.errors, render(result)
+    assert len(result.program.tunables) == sum(len(TUNE.findall(line)) for line in marked)
+    monkeypatch.chdir(tmp_path)
+    args = shown_command("tune")
+    assert args[1] == folder.name and "--out" in args
+    tiny = {"--trials": "2", "--per-gesture": "1", "--per-focus": "2", "--laps": "0",
+            "--test-trials": "0"}
+    for flag, value in tiny.items():
+        if flag in args:
+            args[args.index(flag) + 1] = value
+        else:
+            args += [flag, value]
+    run_as_shown(args, capsys)
+    out = tmp_path / args[args.index("--out") + 1]
+    tuned = check_paths([out / "rules"])
+    assert not tuned.errors, render(tuned)
+    assert {t.label for t in tuned.program.tunables} == \
+        {t.label for t in result.program.tunables}
+
+
+def test_the_tutorial_benchmarks_its_gesture(tmp_path, monkeypatch, capsys):
+    folder = tutorial_copy(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    args = shown_command("bench")
+    assert "--rules" in args and args[args.index("--rules") + 1] == folder.name
+    args = args[:]
+    for flag, value in {"--trials": "1", "--laps": "0"}.items():
+        args[args.index(flag) + 1] = value
+    printed = run_as_shown(args, capsys)
+    assert any(line.startswith("rectangle -> hexagon") for line in printed), printed
 
 
 def tutorial_family() -> str:
