@@ -28,6 +28,10 @@ def chosen_folder(command: str, rules: Path | None, variant: str | None) -> Path
     if rules is not None and not rules.is_dir():
         print(f"nudge {command}: {rules}: no such folder", file=sys.stderr)
         raise Refused(2)
+    if rules is not None and not any(rules.rglob("*.nudge")):
+        print(f"nudge {command}: {rules}: no rule files (*.nudge) in this folder",
+              file=sys.stderr)
+        raise Refused(2)
     return rules
 
 

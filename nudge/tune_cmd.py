@@ -106,8 +106,9 @@ def run(args: argparse.Namespace) -> int:
     unmatched = [w for w in args.focus if not any(w in g.name for g in gestures)]
     if unmatched:
         print(f"nudge tune: --focus {unmatched[0]!r} matches no gesture; the gestures: "
-              f"{', '.join(g.name for g in gestures)}", file=sys.stderr)
+              f"{'; '.join(g.name for g in gestures)}", file=sys.stderr)
         return 2
+    focused = [g.name for g in gestures if any(w in g.name for w in args.focus)]
     plan = tuning.Plan(backend=args.backend, seed=args.seed, per_gesture=args.per_gesture,
                        laps=args.laps, weights=weights, focus=tuple(args.focus),
                        per_focus=args.per_focus)
@@ -127,11 +128,17 @@ def run(args: argparse.Namespace) -> int:
     print(f"tuning {len(program.tunables)} numbers of {_name(args, rules)} on {len(train)} "
           f"train runs a trial, {where}" + (f"; resuming after {resumed} trial(s)"
                                             if resumed else ""), file=sys.stderr)
+    if focused:
+        print(f"focused ({plan.performances(focused[0])} performances each): "
+              f"{'; '.join(focused)}", file=sys.stderr)
+    if resumed >= args.trials:
+        print(f"the study already has {resumed} trials (--trials {args.trials}): none to run; "
+              "writing its files again", file=sys.stderr)
     started = time.perf_counter()
     interrupted = False
     try:
         tuning.run_study(study, rules, program, plan, train, pool, args.trials,
-                         progress=_progress(sys.stderr, weights, resumed, started))
+                         progress=_progress(sys.stderr, weights, resumed, started, plan.laps))
     except KeyboardInterrupt:
         interrupted = True
         print("\nnudge tune: interrupted; every completed trial is kept in "
@@ -180,6 +187,7 @@ def _finish(args, rules, program, study, plan, gestures, pool, out, interrupted)
                      f"{runs * perception.PROTOCOL_LAPS} laps of each protocol, read once, "
                      "after the search.")
     warning = tune_report.gap_warning(figures["chosen"].train, figures["chosen"].test)
+    units = {t.label: t.unit or "" for t in program.tunables}
     ranges = {t.label: [t.low, t.high] for t in program.tunables}
     moved = tune_report.moved_numbers(start, best, ranges)
     title = (f"nudge tune {_name(args, rules)}: {len(trials)} trials, {len(front)} on the "
@@ -192,7 +200,7 @@ def _finish(args, rules, program, study, plan, gestures, pool, out, interrupted)
         + tune_report.pareto_table(front, start, best, plan.weights) + "\n", encoding="utf-8")
     text = tune_report.report_markdown(
         rules=_name(args, rules), plan=plan.key(), trials=len(trials), front=len(front),
-        start=start, best=best, figures=figures, moved=moved, weights=plan.weights,
+        start=start, best=best, figures=figures, moved=moved, units=units, weights=plan.weights,
         test_plan=test_plan, warning=warning)
     (out / "report.md").write_text(text, encoding="utf-8")
     tune_report.report_json(out / "report.json", rules=_name(args, rules), plan=plan.key(),
@@ -223,6 +231,8 @@ def _usage_problem(args: argparse.Namespace) -> str | None:
         return "--per-gesture must be at least 1"
     if args.workers is not None and args.workers < 1:
         return "--workers must be at least 1"
+    if args.per_focus != DEFAULT_PER_FOCUS and not args.focus:
+        return "--per-focus says how often the --focus gestures are performed; give --focus"
     return None
 
 
@@ -234,6 +244,9 @@ def _out_problem(out: Path, rules: Path) -> str | None:
 
     if out.resolve() == rules.resolve() or out.resolve() in rules.resolve().parents:
         return f"holds the rules being tuned ({rules}); copy them elsewhere first"
+    if rules.resolve() in out.resolve().parents:
+        return (f"lies inside the rules being tuned ({rules}): the tuned copy would become "
+                "part of them; give a folder outside")
     if out.exists() and not out.is_dir():
         return "is a file, not a folder"
     for parent in out.parents:
@@ -248,11 +261,17 @@ def _out_problem(out: Path, rules: Path) -> str | None:
 
 def _weights(text: str | None, defaults: dict[str, float]) -> dict[str, float]:
     weights = dict(defaults)
-    if not text:
+    if text is None:
         return weights
+    if not text.strip():
+        raise ValueError("give NAME=W pairs, such as impulses=5,unintended=20")
+    given: set[str] = set()
     for part in text.split(","):
         name, _, value = part.partition("=")
         name = name.strip()
+        if name in given:
+            raise ValueError(f"{name} is given twice")
+        given.add(name)
         if name not in defaults:
             raise ValueError(f"unknown objective '{name}'; the objectives: "
                              f"{', '.join(defaults)}")
@@ -269,7 +288,7 @@ def _name(args: argparse.Namespace, rules: Path) -> str:
     return f"variant {args.variant}" if args.variant else str(rules)
 
 
-def _progress(stream, weights, resumed: int, started: float):
+def _progress(stream, weights, resumed: int, started: float, laps: int):
     """A line per trial: how many are done, this trial's scores and the best so far. On a
     terminal the line is redrawn in place."""
     from nudge.sim.tuning import score_of
@@ -281,9 +300,10 @@ def _progress(stream, weights, resumed: int, started: float):
         filled = int(width * done / max(total, 1))
         per = (time.perf_counter() - started) / max(done - resumed, 1)
         b = score_of(best)
+        unintended = f"{b.unintended:.2f} per 100 laps" if laps else "no protocol laps"
         line = (f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} trials; best "
                 f"#{best.number}: failures {b.failures:.1f} %, {b.impulses:.2f} impulses, "
-                f"wrong {b.wrong:.1f} %, {b.unintended:.2f} per 100 laps; "
+                f"wrong {b.wrong:.1f} %, {unintended}; "
                 f"~{per * (total - done) / 60:.0f} min left")
         stream.write(("\r" + line + " ") if tty else line + "\n")
         if tty and done == total:

@@ -106,7 +106,7 @@ def moved_numbers(start: FrozenTrial, best: FrozenTrial, ranges: Mapping[str, li
 def report_markdown(*, rules: str, plan: dict, trials: int, front: int, start: FrozenTrial,
                     best: FrozenTrial, figures: Mapping[str, Figures],
                     moved: Sequence[tuple[str, float, float, list[float]]],
-                    weights: Mapping[str, float], test_plan: str | None,
+                    units: Mapping[str, str], weights: Mapping[str, float], test_plan: str | None,
                     warning: str | None) -> str:
     lines = [f"# nudge tune: {rules}", "",
              f"{trials} trials completed; {front} on the Pareto front. Each trial measured "
@@ -118,20 +118,28 @@ def report_markdown(*, rules: str, plan: dict, trials: int, front: int, start: F
              f"Chosen: trial {best.number}, the least weighted cost on train "
              f"(weights {', '.join(f'{k} {v:g}' for k, v in weights.items())}; impulses "
              "counted beyond the first). The starting point is trial "
-             f"{start.number}, the rules as given.", "",
+             f"{start.number}, the rules the study started from.", "",
              "| figure | start, train | chosen, train | start, test | chosen, test |",
              "|---|---:|---:|---:|---:|"]
     names = [*OBJECTIVES, "success"]
     for name in names:
         unit = {"impulses": "mean to intent"}.get(name, UNITS.get(name, "%"))
         cells = []
+        shown = "went right" if name == "success" else name
         for who in ("start", "chosen"):
-            cells.append(_cell(getattr(figures[who].train, name)))
+            unmeasured = name == "unintended" and not plan["laps"]
+            cells.append("not measured" if unmeasured else
+                         _cell(getattr(figures[who].train, name)))
         for who in ("start", "chosen"):
             test = figures[who].test
             cells.append(_cell(getattr(test, name)) if test is not None else "not read")
-        lines.append(f"| {name} ({unit}) | " + " | ".join(cells) + " |")
-    lines += ["", test_plan or "The test split was not read (the run was interrupted, or "
+        lines.append(f"| {shown} ({unit}) | " + " | ".join(cells) + " |")
+    lines += ["", "Failures and wrong count gesture runs (wrong: a shape not asked for, a "
+              "parameter moved that was not asked for, or a change undone on the way); went "
+              "right is the share of runs that reached the intent with nothing wrong, taken "
+              "gesture by gesture and averaged, so that train and test compare however often "
+              "each gesture was performed.", "",
+              test_plan or "The test split was not read (the run was interrupted, or "
               "--test-trials was 0).", ""]
     if warning:
         lines += [f"**Warning:** {warning}", ""]
@@ -143,7 +151,8 @@ def report_markdown(*, rules: str, plan: dict, trials: int, front: int, start: F
                       "wanted to go further. Widen those ranges where a wider one still makes "
                       "sense, and resume or start again.", ""]
         lines += ["| number | start | chosen | range | |", "|---|---:|---:|---|---|"]
-        lines += [f"| `{label}` | {was:g} | {now:g} | [{low:g}, {high:g}] | "
+        lines += [f"| `{label}` | {was:g} | {now:g} | [{low:g}, {high:g}]"
+                  f"{' ' + units[label] if units.get(label) else ''} | "
                   f"{_edge(now, low, high)} |" for label, was, now, (low, high) in moved]
     else:
         lines.append("None: the rules as given are the chosen point.")

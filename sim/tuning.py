@@ -224,17 +224,37 @@ def open_study(out: Path, program: Program, plan: Plan, rules_digest: str) -> op
             study.set_user_attr(key, value)
     else:
         for key, value in expected.items():
-            if study.user_attrs.get(key) != value:
-                what = {"plan": "settings (--backend, --seed, --per-gesture, --laps, --focus)",
-                        "space": "tunable numbers or their ranges",
-                        "rules": "rule files"}[key]
-                raise TuneError(f"{out} holds a study with other {what}; give another --out "
-                                "to start a new study, or the same rules and settings to "
-                                "resume this one")
+            stored = study.user_attrs.get(key)
+            if stored != value:
+                raise TuneError(f"{out} holds a study with other "
+                                f"{_difference(key, stored, value)}; give another --out to "
+                                "start a new study, or the same rules and settings to resume "
+                                "this one")
     for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,
                                                           TrialState.WAITING)):
         study._storage.set_trial_state_values(trial._trial_id, TrialState.FAIL)
     return study
+
+
+def _difference(key: str, stored, given) -> str:
+    """What differs between a study on disk and this run, in the user's words."""
+    if key == "rules":
+        return "rule files (their text, apart from the tunable numbers' values)"
+    stored, given = stored or {}, given or {}
+    names = sorted(set(stored) | set(given))
+    changed = [n for n in names if stored.get(n) != given.get(n)]
+    if key == "plan":
+        return "settings: " + ", ".join(
+            f"--{n.replace('_', '-')} {stored.get(n, 'not given')} "
+            f"(now {given.get(n, 'not given')})" for n in changed)
+    added = [n for n in changed if n not in stored]
+    gone = [n for n in changed if n not in given]
+    moved = [n for n in changed if n in stored and n in given]
+    parts = [f"{len(added)} number(s) newly marked ({', '.join(added[:3])})" if added else "",
+             f"{len(gone)} no longer marked ({', '.join(gone[:3])})" if gone else "",
+             "other ranges for " + ", ".join(f"{n} {stored[n]} (now {given[n]})"
+                                             for n in moved[:3]) if moved else ""]
+    return "tunable numbers: " + "; ".join(p for p in parts if p)
 
 
 def completed(study: optuna.Study) -> list[FrozenTrial]:

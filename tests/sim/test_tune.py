@@ -108,7 +108,7 @@ def test_a_resume_with_other_settings_is_refused(rules, tmp_path, capsys):
     assert tune(rules, tmp_path / "a", "--workers", "1", trials=1) == 0
     capsys.readouterr()
     assert tune(rules, tmp_path / "a", "--workers", "1", "--seed", "7", trials=2) == 2
-    assert "holds a study with other settings" in capsys.readouterr().err
+    assert "holds a study with other settings: --seed 0 (now 7)" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(("make", "expected"), [
@@ -121,6 +121,12 @@ def test_a_bad_out_folder_is_refused_before_any_trial(rules, tmp_path, capsys, m
     make(out)
     assert tune(rules, out, "--workers", "1") == 2
     assert expected in capsys.readouterr().err
+
+
+def test_out_inside_the_rules_is_refused(rules, capsys):
+    assert tune(rules, rules / "tuned", "--workers", "1") == 2
+    assert "inside the rules being tuned" in capsys.readouterr().err
+    assert not (rules / "tuned").exists()
 
 
 def test_rules_without_tunable_numbers_are_refused(tmp_path, capsys):
