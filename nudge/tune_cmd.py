@@ -113,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
                        laps=args.laps, weights=weights, focus=tuple(args.focus),
                        per_focus=args.per_focus)
     try:
-        study = tuning.open_study(out, program, plan, tuning.rules_digest(rules))
+        study = tuning.open_study(out, program, plan, tuning.rules_digest(rules, program))
     except tuning.TuneError as error:
         print(f"nudge tune: {error}", file=sys.stderr)
         return 2

@@ -22,6 +22,7 @@ import warnings
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import optuna
@@ -30,7 +31,6 @@ from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import FrozenTrial, TrialState
 
-from nudge.dsl import load_program
 from nudge.dsl import tunables as tn
 from nudge.dsl.model import Program
 
@@ -92,13 +92,22 @@ class Candidate(Shared):
     def from_folder(cls, rules: Path, program: Program,
                     values: Mapping[str, float]) -> Candidate:
         rules = Path(rules).resolve()
-        texts = {str(p.relative_to(rules)): p.read_text(encoding="utf-8")
-                 for p in sorted(rules.rglob("*.nudge"))}
+        texts = dict(_folder_texts(str(rules)))
         for path, text in tn.rewrite(program, values).items():
             texts[str(Path(path).resolve().relative_to(rules))] = text
-        for path in gesture_files(perception.gesture_folder(rules)):
-            texts.setdefault(path.name, path.read_text(encoding="utf-8"))
         return cls(texts)
+
+
+@lru_cache(maxsize=4)
+def _folder_texts(rules: str) -> tuple[tuple[str, str], ...]:
+    """A folder's rule files and the gesture files it is measured with, read once per study
+    (every trial rewrites only the tuned numbers of these)."""
+    folder = Path(rules)
+    texts = {str(p.relative_to(folder)): p.read_text(encoding="utf-8")
+             for p in sorted(folder.rglob("*.nudge"))}
+    for path in gesture_files(perception.gesture_folder(folder)):
+        texts.setdefault(path.name, path.read_text(encoding="utf-8"))
+    return tuple(texts.items())
 
 
 _MATERIALISED: OrderedDict[str, perception.Setup] = OrderedDict()
@@ -312,10 +321,9 @@ def pareto(study: optuna.Study) -> list[FrozenTrial]:
     return front
 
 
-def rules_digest(rules: Path) -> str:
+def rules_digest(rules: Path, program: Program) -> str:
     """The rule files' text, ignoring the tunable numbers' values: a resumed study must be
     about the same rules, but the rules written back by a previous run may be given."""
-    program = load_program([rules])
     blank = tn.rewrite(program, {t.label: t.low for t in program.tunables})
     texts = {f.path.resolve(): f.text for f in program.files}
     texts.update({Path(p).resolve(): text for p, text in blank.items()})
