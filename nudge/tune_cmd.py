@@ -71,8 +71,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nudge.dsl import load_program
-    from nudge.sim import tuning
+    from nudge.sim import perception, tuning
     from nudge.sim.pools import make_pool
 
     from .rule_folders import Refused, chosen_folder, setup_and_gestures
@@ -88,10 +87,11 @@ def run(args: argparse.Namespace) -> int:
         return 2
     try:
         rules = chosen_folder("tune", args.rules, args.variant)
-        _, gestures = setup_and_gestures("tune", rules, backend=args.backend, seed=args.seed)
+        setup, gestures = setup_and_gestures("tune", rules, backend=args.backend,
+                                             seed=args.seed)
     except Refused as refused:
         return refused.code
-    program = load_program([rules])
+    program = perception.program_of(setup)
     if not program.tunables:
         print(f"nudge tune: no number in {rules} is marked for tuning; write "
               "'tune [low, high]' after the numbers that may move, for example "
@@ -108,10 +108,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"nudge tune: --focus {unmatched[0]!r} matches no gesture; the gestures: "
               f"{'; '.join(g.name for g in gestures)}", file=sys.stderr)
         return 2
-    focused = [g.name for g in gestures if any(w in g.name for w in args.focus)]
     plan = tuning.Plan(backend=args.backend, seed=args.seed, per_gesture=args.per_gesture,
                        laps=args.laps, weights=weights, focus=tuple(args.focus),
                        per_focus=args.per_focus)
+    focused = [g.name for g in gestures if plan.focused(g.name)]
     try:
         study = tuning.open_study(out, program, plan, tuning.rules_digest(rules, program))
     except tuning.TuneError as error:

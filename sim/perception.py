@@ -117,6 +117,11 @@ def gestures_of(setup: Setup) -> tuple[Gesture, ...]:
     return _world(setup)[2]
 
 
+def program_of(setup: Setup) -> Program:
+    """The checked rule program the setup's runs use (with its ablation, if any)."""
+    return _world(setup)[0]
+
+
 def sample_params(catalog: FamilyCatalog, family: str, moves: dict[str, int],
                   rng: np.random.Generator, *, target: str | None = None) -> PathParams:
     """Parameter values across the declared ranges, with room for the asked moves, that

@@ -71,9 +71,12 @@ class Plan:
             key.update(focus=list(self.focus), per_focus=self.per_focus)
         return key
 
+    def focused(self, gesture: str) -> bool:
+        return any(word in gesture for word in self.focus)
+
     def performances(self, gesture: str) -> int:
-        focused = any(word in gesture for word in self.focus)
-        return max(self.per_focus, self.per_gesture) if focused else self.per_gesture
+        return max(self.per_focus, self.per_gesture) if self.focused(gesture) \
+            else self.per_gesture
 
 
 # ---- a candidate rule set, as text that any worker (on any machine) can load ----------------
