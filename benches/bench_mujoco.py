@@ -7,8 +7,15 @@ network is in the loop: physics at 1 kHz, velos, osslow, osppos, carttraj, prepr
 every perception agent of the shipped rules, and the trace recorder.
 
 1. tracking: RMS distance of the tool tip to the reference (trace columns x, z against
-   x_ref, z_ref: the reference at the physics' own time) after the first second, every
-   family at the default 8 s period, no nudges, `--laps` laps. Target <= 2 mm.
+   x_ref, z_ref: the reference at the physics' own time) after the first second, no
+   nudges, `--laps` laps. Target <= 2 mm with the joints' Coulomb friction on.
+   a. every family at the default geometry and 8 s period, for each controller in
+      CONTROLLERS: the paper's law on a frictionless arm (the model before friction), the
+      paper's law on the real arm, friction feed-forward alone, the shipped controller
+      (feed-forward + integral term), and the shipped controller with a friction model a
+      third off in each direction;
+   b. the shipped controller over a population: every family at the four corners of the
+      parameter bounds (width 0.10/0.40 m x height 0.10/0.30 m) and two lap times.
 2. sensing: a 15 N, 0.3 s half-sine push straight up on the rectangle's top side. Target:
    detected once, mean within 10 % of the applied force's mean over the detected window,
    direction within 5 deg. Also reported against the whole pulse's mean, 2/pi * 15 N.
@@ -33,6 +40,8 @@ from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.paths import shipped_catalog
 from nudge.sim import replay
 from nudge.sim.model import HOME_Q, load_model, reset_to
+from nudge.sim.mujoco_backend import MujocoBackend
+from nudge.sim.opspace import JointFriction
 from nudge.sim.script import parse_script
 
 PUSH = 15.0  # [N] peak of the half-sine
@@ -47,36 +56,87 @@ def trace_array(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows[:, 0], rows[:, 1:3], rows[:, 3:5]
 
 
-def run(text: str):
+# name -> (plant has Coulomb friction, OsPPos settings); the shipped controller is {}.
+NO_INTEGRAL = {"ki": 0.0, "ki_rot": 0.0}
+CONTROLLERS: dict[str, tuple[bool, dict]] = {
+    "paper law, frictionless arm (before)": (False, {"friction": None, **NO_INTEGRAL}),
+    "paper law": (True, {"friction": None, **NO_INTEGRAL}),
+    "friction feed-forward only": (True, NO_INTEGRAL),
+    "feed-forward only, friction model x0.7": (True, {"friction": 0.7, **NO_INTEGRAL}),
+    "feed-forward only, friction model x1.3": (True, {"friction": 1.3, **NO_INTEGRAL}),
+    "shipped (feed-forward + integral)": (True, {}),
+    "shipped, friction model x0.7": (True, {"friction": 0.7}),
+    "shipped, friction model x1.3": (True, {"friction": 1.3}),
+}
+SHIPPED = "shipped (feed-forward + integral)"
+BEFORE = "paper law, frictionless arm (before)"
+
+
+def _backend(plant_friction: bool, settings: dict):
+    """A `replay.BACKENDS` factory: the MuJoCo backend with these controller settings."""
+    gains = dict(settings)
+    if isinstance(gains.get("friction"), float):
+        gains["friction"] = JointFriction.of_model(load_model(), scale=gains["friction"])
+
+    def factory(network, operator, script, seed):
+        plant = MujocoBackend(network, operator, seed=seed, noise=script.noise, **gains)
+        if not plant_friction:
+            plant.m.dof_frictionloss[:] = 0.0
+        return plant
+
+    return factory
+
+
+def run(text: str, controller: str = SHIPPED):
     script = parse_script(text)
-    t0 = time.perf_counter()
-    result = replay.run_script(script, backend="mujoco")
-    return result, time.perf_counter() - t0
+    replay.BACKENDS["mujoco-bench"] = _backend(*CONTROLLERS[controller])
+    try:
+        t0 = time.perf_counter()
+        result = replay.run_script(script, backend="mujoco-bench")
+        return result, time.perf_counter() - t0
+    finally:
+        del replay.BACKENDS["mujoco-bench"]
 
 
-def tracking(laps: int) -> list[dict]:
+def tracked(family: str, laps: int, controller: str = SHIPPED, *, width: float = 0.30,
+            height: float = 0.20, period: float = 8.0) -> dict:
+    """One run's tracking figures [m] after the first second."""
+    lap = CartTraj(family, width=width, height=height, thickness=0.06, period=period).period
+    duration = 1.0 + laps * lap
+    result, wall = run(f"start: {{shape: {family}, width: {width}, height: {height}}}\n"
+                       f"period: {period}\nduration: {duration:.3f}\n", controller)
+    t, tip, ref = trace_array(result)
+    err = np.linalg.norm(tip - ref, axis=1)
+    late = t >= 1.0
+    return {"family": family, "lap": lap, "duration": duration,
+            "rms": math.sqrt(float(np.mean(err[late] ** 2))), "max": float(err[late].max()),
+            "start": float(err[0]), "first_second": float(err[~late].max()),
+            "rtf": duration / wall, "saturated": result.backend.osppos.servo.saturated}
+
+
+def tracking(laps: int, controller: str = SHIPPED) -> list[dict]:
+    return [tracked(family, laps, controller) for family in shipped_catalog().names()]
+
+
+def population(laps: int) -> list[dict]:
+    """The shipped controller at the corners of the parameter bounds, two lap times."""
     rows = []
     for family in shipped_catalog().names():
-        period = CartTraj(family, width=0.30, height=0.20, thickness=0.06, period=8.0).period
-        duration = 1.0 + laps * period
-        result, wall = run(f"start: {{shape: {family}}}\nduration: {duration:.3f}\n")
-        t, tip, ref = trace_array(result)
-        err = np.linalg.norm(tip - ref, axis=1)
-        late = t >= 1.0
-        rows.append({"family": family, "lap": period, "duration": duration,
-                     "rms": math.sqrt(float(np.mean(err[late] ** 2))),
-                     "max": float(err[late].max()), "start": float(err[0]),
-                     "first_second": float(err[~late].max()), "rtf": duration / wall})
+        for width in (0.10, 0.40):
+            for height in (0.10, 0.30):
+                for period in (5.0, 12.0):
+                    row = tracked(family, laps, width=width, height=height, period=period)
+                    rows.append({**row, "width": width, "height": height, "period": period})
     return rows
 
 
-def sensing(noise: float) -> dict:
+def sensing(noise: float, controller: str = SHIPPED) -> dict:
     result, _ = run(f"""start: {{shape: rectangle}}
 duration: 7
 noise: {noise}
 impulses:
   - {{near: [{PUSH_AT[0]}, {PUSH_AT[1]}], force: [0, {PUSH}], duration: {PUSH_TIME}}}
-""")
+""", controller)
     impulses = result.events.of_kind("impulse")
     operator = result.backend.physics.operator
     start = operator.fired[0][1]
@@ -84,8 +144,7 @@ impulses:
     if impulses:
         e = impulses[0]
         ts = np.linspace(e["t_start"], e["t"], 4001)
-        zero = np.zeros(2)
-        applied = np.mean([operator.force(s, zero, zero) for s in ts], axis=0)
+        applied = np.mean([operator.applied(s) for s in ts], axis=0)
         detected = np.array(e["force"])
         whole = 2.0 / math.pi * PUSH
         angle = math.degrees(math.atan2(detected[0], detected[1]))  # 0 = straight up
@@ -107,8 +166,10 @@ impulses:
     return out
 
 
-def bare_step_rtf(steps: int = 20000) -> tuple[float, float]:
+def bare_step_rtf(steps: int = 20000, *, friction: bool = True) -> tuple[float, float]:
     m = load_model()
+    if not friction:
+        m.dof_frictionloss[:] = 0.0
     d = mujoco.MjData(m)
     reset_to(m, d, HOME_Q)
     best = math.inf
@@ -175,21 +236,33 @@ def main() -> None:
     args = parser.parse_args()
 
     print(f"MuJoCo {mujoco.__version__}; every run via parse_script + run_script(mujoco)\n")
-    print("1. tracking, no nudges, 8 s lap, after the first second")
-    print(f"   {'family':10s} {'lap s':>6s} {'RMS mm':>7s} {'max mm':>7s} {'t0 mm':>6s} "
-          f"{'<1 s max':>8s} {'x real':>7s}")
-    rows = tracking(args.laps)
-    for r in rows:
-        print(f"   {r['family']:10s} {r['lap']:6.2f} {r['rms'] * 1e3:7.3f} {r['max'] * 1e3:7.3f}"
-              f" {r['start'] * 1e3:6.3f} {r['first_second'] * 1e3:8.3f} {r['rtf']:7.1f}")
-    worst = max(r["rms"] for r in rows)
-    print(f"   worst RMS {worst * 1e3:.3f} mm (target <= 2 mm): "
-          f"{'PASS' if worst <= 2e-3 else 'FAIL'}\n")
+    print("1a. tracking, no nudges, default geometry, 8 s lap, after the first second")
+    print(f"   {'controller':38s} " + " ".join(f"{f[:9]:>11s}" for f in shipped_catalog().names())
+          + "   worst RMS")
+    for name in CONTROLLERS:
+        rows = tracking(args.laps, name)
+        worst = max(r["rms"] for r in rows)
+        cells = " ".join(f"{r['rms'] * 1e3:5.3f}/{r['max'] * 1e3:5.3f}" for r in rows)
+        print(f"   {name:38s} {cells}   {worst * 1e3:.3f} mm "
+              f"{'PASS' if worst <= 2e-3 else 'FAIL'}" + (" (saturated)" if any(
+                  r["saturated"] for r in rows) else ""))
+    print("   (each cell: RMS/max mm; target RMS <= 2 mm)\n")
+
+    print("1b. tracking, shipped controller, every family at the parameter bounds' corners")
+    rows = population(args.laps)
+    worst = max(rows, key=lambda r: r["rms"])
+    print(f"   {len(rows)} runs (width 0.10/0.40 m x height 0.10/0.30 m x lap 5/12 s): "
+          f"RMS median {np.median([r['rms'] for r in rows]) * 1e3:.3f} mm, worst "
+          f"{worst['rms'] * 1e3:.3f} mm ({worst['family']} {worst['width']:.2f} x "
+          f"{worst['height']:.2f} m, {worst['period']:g} s); max "
+          f"{max(r['max'] for r in rows) * 1e3:.3f} mm; saturated in "
+          f"{sum(r['saturated'] for r in rows)}: {'PASS' if worst['rms'] <= 2e-3 else 'FAIL'}\n")
 
     print(f"2./3. sensing and compliance: {PUSH:g} N {PUSH_TIME:g} s half-sine up at "
           f"{PUSH_AT} m (rectangle top side)")
-    for noise in (0.0, 0.3):
-        s = sensing(noise)
+    for noise, controller in ((0.0, BEFORE), (0.0, SHIPPED), (0.3, SHIPPED)):
+        s = sensing(noise, controller)
+        print(f"   {controller}:")
         if s["count"] == 0:
             print(f"   noise {noise} N: NOT DETECTED (FAIL)")
             continue
@@ -208,8 +281,10 @@ def main() -> None:
 
     print(f"\n4. speed, whole loop, {args.speed_seconds:g} s simulated, no nudges")
     bare_us, bare = bare_step_rtf()
+    dry_us, dry = bare_step_rtf(friction=False)
     sp = speed(args.speed_seconds)
-    print(f"   bare mj_step          {bare_us:6.2f} us/step   {bare:7.1f}x real time")
+    print(f"   bare mj_step          {bare_us:6.2f} us/step   {bare:7.1f}x real time "
+          f"(frictionless joints: {dry_us:.2f} us, friction costs x{bare_us / dry_us:.2f})")
     for family in ("rectangle", "pick"):
         rtf = sp[family]
         print(f"   whole loop, {family:9s} {1e3 / rtf:6.1f} us/ms     {rtf:7.1f}x real time, "

@@ -41,9 +41,10 @@ PATH_BOX = (0.40, 0.30)  # biggest path bounding box, width x height [m], centre
 # in world). The roll about the tool axis is free; this one gives q4 = 0 at home.
 TOOL_ROTATION = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
 
-# Home pose [rad]: tool tip at PATH_ORIGIN with TOOL_ROTATION, elbow up, wrist flipped away
-# from q5 = 0 (wrist singularity). Solved by `solve_ik`, rounded to 1e-5 deg (< 1 um).
-HOME_Q_DEG = np.array([-17.46962, -70.96113, 202.82715, 0.0, 48.13398, -17.46962])
+# Home pose [rad]: tool tip at PATH_ORIGIN with TOOL_ROTATION, elbow up, the shoulder offset
+# on the -y side (joint 1's window, 20..340 deg, leaves no other way to face +x), wrist
+# flipped away from q5 = 0 (wrist singularity). Solved by `solve_ik`, rounded to 1e-5 deg.
+HOME_Q_DEG = np.array([197.46962, 250.96113, -17.46001, 0.0, -53.50112, -162.53038])
 HOME_Q = np.radians(HOME_Q_DEG)
 
 

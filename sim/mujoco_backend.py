@@ -62,7 +62,7 @@ from .model import (
     torque_limits,
 )
 from .operator import ScriptedOperator
-from .opspace import OscTarget, OsPPos, OsSlow, Velos
+from .opspace import JointFriction, OscTarget, OsPPos, OsSlow, Velos
 from .wrist import WristSensor, apply_tool_force
 
 ARM_Q = "arm.q"  # joint angles [rad], (6,)
@@ -104,6 +104,7 @@ class SlowTerms:
     lam: np.ndarray  # (6, 6) Lambda [kg], [kg m^2]
     jt_lam: np.ndarray  # (6, 6) J^T Lambda
     grav: np.ndarray  # (6,) [N m] gravity torques
+    jinv: np.ndarray  # (6, 6) A^-1 J^T Lambda, J's dynamically consistent inverse
 
 
 class ReferenceReader:
@@ -262,7 +263,7 @@ class OsSlowAgent:
         s = self.slow
         s.update(q)
         self.client.set(OS_SLOW, SlowTerms(q, s.jac.copy(), s.lam.copy(), s.jt_lam.copy(),
-                                           s.grav.copy()))
+                                           s.grav.copy(), s.jinv.copy()))
 
 
 class VelosAgent:
@@ -301,7 +302,8 @@ class OsPPosAgent:
             self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW],
             writes=[ARM_TORQUE])
         self.reference = ReferenceReader(self.client, start)
-        self.servo = OsPPos(torque_limits(m), **gains)
+        gains.setdefault("friction", JointFriction.of_model(m))
+        self.servo = OsPPos(torque_limits(m), dt=period, **gains)
         held = TOOL_ROTATION.copy()
         held.setflags(write=False)  # constant: the servo may keep its quaternion
         self.target = OscTarget(rot=held)

@@ -11,10 +11,21 @@ with J^T p(x) = g(q) used directly: the joint gravity torques need no J^-T, so t
 term stays exact at and near singularities. Lambda is inverted with eigenvalue damping
 (damped least squares), so it stays bounded when J loses rank.
 
+The paper's arm was a real PUMA, whose joints have large Coulomb friction (26 N m on joint 1,
+link side); the law above alone then lags the path by about 3 mm. Two additions, both
+documented in docs/robot.md, make it track again:
+
+    tau += c tanh(qd_ref / v_s) + b qd_ref,  qd_ref = J^-1 xdot_d    friction feed-forward
+    F'm += -ki integral(x - xd) dt, each axis clamped to +-windup     integral term
+
+The feed-forward cancels the friction the model expects along the reference motion; the
+small integral term pulls the tool out of the stiction band where the reference stops or
+turns, and absorbs a friction model that is off by a third.
+
 As in the paper the work is split three ways, each a small class with arrays allocated
 once, communicating only through plain arrays (later: a blackboard):
 
-- `OsSlow` ("osslow", ~100 Hz): q -> J, Lambda, J^T Lambda, g.
+- `OsSlow` ("osslow", ~100 Hz): q -> J, Lambda, J^T Lambda, g, J^-1.
 - `Velos` ("velos", ~1 kHz): qdot and J -> low-pass filtered tool twist.
 - `OsPPos` ("osppos", 1 kHz): pose, twist, target and the osslow arrays -> tau.
 
@@ -56,16 +67,21 @@ class OsSlow:
         self.grav = np.zeros(n)
         self.lam = np.zeros((6, 6))  # Lambda [kg] (position) / [kg m^2] (orientation)
         self.jt_lam = np.zeros((n, 6))  # J^T Lambda, what the servo multiplies F'm with
+        self.jinv = np.zeros((n, 6))  # A^-1 J^T Lambda: task twist -> joint velocities
 
     def update(self, q: np.ndarray) -> None:
         """Recompute every term at q [rad]."""
         self.dynamics.compute(q, self.jac, self.mass, self.grav)
-        lam_inv = self.jac @ np.linalg.solve(self.mass, self.jac.T)
+        a_inv_jt = np.linalg.solve(self.mass, self.jac.T)
+        lam_inv = self.jac @ a_inv_jt
         w, v = np.linalg.eigh(lam_inv)
         # Damped inverse: w / (w^2 + eps^2) = 1/w away from singularities, -> 0 at them.
         w_inv = w / (w * w + self.damping**2)
         np.matmul(v * w_inv, v.T, out=self.lam)
         np.matmul(self.jac.T, self.lam, out=self.jt_lam)
+        # The dynamically consistent inverse of J (= J^-1 for a square J of full rank, and
+        # bounded near singularities because Lambda is): what the friction model reads.
+        np.matmul(a_inv_jt, self.lam, out=self.jinv)
 
 
 class Velos:
@@ -94,6 +110,37 @@ class Velos:
         return self.twist
 
 
+@dataclass(frozen=True)
+class JointFriction:
+    """The controller's model of the joints' friction, cancelled along the reference motion.
+
+    Coulomb c tanh(qd / smoothing) plus viscous b qd, evaluated at the joint velocities the
+    reference asks for (J^-1 times its twist), not the measured ones: a sign taken from a
+    measured velocity near zero chatters and feeds a stick-slip limit cycle."""
+
+    coulomb: np.ndarray  # (nv,) [N m], link side
+    viscous: np.ndarray  # (nv,) [N m s/rad], link side
+    smoothing: float = 0.005  # [rad/s] below this joint speed the Coulomb term fades out
+
+    @classmethod
+    def of_model(cls, m: mujoco.MjModel, *, scale: float = 1.0) -> JointFriction:
+        """The friction the MJCF gives the plant (frictionloss, damping), times `scale`."""
+        return cls(scale * m.dof_frictionloss.copy(), scale * m.dof_damping.copy())
+
+    def torque(self, qdot: np.ndarray) -> np.ndarray:
+        """[N m] the friction torque to add at joint velocities qdot [rad/s]."""
+        return self.coulomb * np.tanh(qdot / self.smoothing) + self.viscous * qdot
+
+    def add_torque(self, qdot: np.ndarray, tau: np.ndarray, scratch: np.ndarray) -> None:
+        """tau += torque(qdot), in place, for the 1 kHz servo (scratch: any (nv,) array)."""
+        np.multiply(qdot, 1.0 / self.smoothing, out=scratch)
+        np.tanh(scratch, out=scratch)
+        scratch *= self.coulomb
+        tau += scratch
+        np.multiply(qdot, self.viscous, out=scratch)
+        tau += scratch
+
+
 class OsPPos:
     """osppos: the 1 kHz servo, eqs. (1), (2), (4), torques clamped to the motor limits."""
 
@@ -106,16 +153,38 @@ class OsPPos:
         kp_rot: float = 400.0,
         kv_rot: float = 40.0,
         feedforward: bool = True,
+        friction: JointFriction | None = None,
+        ki: float = 12000.0,
+        ki_rot: float = 1500.0,
+        windup: float = 2.0,
+        windup_rot: float = 10.0,
+        dt: float = 0.001,
     ) -> None:
         """Gains of the unit-inertia servo, i.e. per unit of Lambda:
 
         kp [N/m per kg = 1/s^2], kv [N s/m per kg = 1/s] for the position;
         kp_rot [N m/rad per kg m^2 = 1/s^2], kv_rot [1/s] for the orientation.
         kp = 1600, kv = 80 is a critically damped 40 rad/s (6.4 Hz) loop.
-        torque_limits: (nv, 2) [N m]; feedforward adds the target acceleration to F'm.
+        torque_limits: (nv, 2) [N m]; feedforward adds the target acceleration to F'm;
+        friction: the model whose torque is added along the reference (None: none);
+        ki [1/s^3], ki_rot [1/s^3]: integral gains on the pose error, per unit of Lambda;
+        windup [m/s^2], windup_rot [rad/s^2]: the most the integral term may add to F'm per
+        axis, so that it can pull the tool out of the stiction band and absorb a friction
+        model that is off by a third, but cannot store a corner's lag and overshoot with it;
+        dt [s]: the period `update` is called at (for the integral).
         """
         self.kp, self.kv, self.kp_rot, self.kv_rot = kp, kv, kp_rot, kv_rot
+        self._minus_kp = -np.array(3 * [kp] + 3 * [kp_rot])  # per axis: one numpy call, not two
+        self._kv = np.array(3 * [kv] + 3 * [kv_rot])
         self.feedforward = feedforward
+        self.friction = friction
+        self._integrate = bool(ki or ki_rot)
+        self._ki_dt = np.array(3 * [ki * dt] + 3 * [ki_rot * dt])
+        self._windup = np.array(3 * [windup] + 3 * [windup_rot])
+        self._windup_low = -self._windup
+        self.integral = np.zeros(6)  # [m/s^2], [rad/s^2] ki times the pose error's integral
+        self._qdot_ref = np.zeros(len(torque_limits))
+        self._scratch = np.zeros(len(torque_limits))
         self.lo = np.ascontiguousarray(torque_limits[:, 0])
         self.hi = np.ascontiguousarray(torque_limits[:, 1])
         self.force = np.zeros(6)  # F'm, unit-inertia command
@@ -132,19 +201,29 @@ class OsPPos:
         f, e = self.force, self._err
         np.subtract(pos, target.pos, out=e[:3])
         e[3:] = self._rot_error(rot, target.rot)
+        if self._integrate:  # np.minimum and np.maximum: np.clip costs 4x more on 6 numbers
+            i = self.integral
+            np.multiply(e, self._ki_dt, out=self._derr)
+            i += self._derr
+            np.minimum(i, self._windup, out=i)
+            np.maximum(i, self._windup_low, out=i)
+        e *= self._minus_kp
+        if self._integrate:
+            e -= self.integral  # the PID form of eq. (1)
         np.subtract(twist, target.vel, out=self._derr)
-        e[:3] *= -self.kp
-        e[3:] *= -self.kp_rot
-        self._derr[:3] *= self.kv
-        self._derr[3:] *= self.kv_rot
+        self._derr *= self._kv
         np.subtract(e, self._derr, out=f)  # eq. (1)
         if self.feedforward:
             f += target.acc
         np.matmul(slow.jt_lam, f, out=self.tau)  # eqs. (2) and (4): J^T Lambda F'm ...
         self.tau += slow.grav  # ... + J^T p(x) = g(q)
+        if self.friction is not None:
+            np.matmul(slow.jinv, target.vel, out=self._qdot_ref)
+            self.friction.add_torque(self._qdot_ref, self.tau, self._scratch)
         tau = self.tau
         self._unclamped[:] = tau
-        np.clip(tau, self.lo, self.hi, out=tau)
+        np.minimum(tau, self.hi, out=tau)
+        np.maximum(tau, self.lo, out=tau)
         return tau
 
     @property
@@ -170,14 +249,20 @@ class OscLoop:
         kp_rot: float = 400.0,
         kv_rot: float = 40.0,
         velocity_cutoff_hz: float = 100.0,
+        compensate_friction: bool = True,
+        **servo: float,
     ) -> None:
-        """Gains as in `OsPPos` ([1/s^2], [1/s]); slow_every [steps]; cutoff [Hz]."""
+        """Gains as in `OsPPos` ([1/s^2], [1/s]); slow_every [steps]; cutoff [Hz];
+        compensate_friction: cancel the model's joint friction along the reference;
+        servo: more `OsPPos` settings (ki, ki_rot, windup, windup_rot)."""
         self.m, self.d = m, d
         self.site = site_id(m, site)
         self.slow_every = slow_every
         self.slow = OsSlow(MujocoDynamics(m, site=site) if dynamics is None else dynamics)
         self.velos = Velos(cutoff_hz=velocity_cutoff_hz, dt=m.opt.timestep)
-        self.servo = OsPPos(m.jnt_actfrcrange, kp=kp, kv=kv, kp_rot=kp_rot, kv_rot=kv_rot)
+        friction = JointFriction.of_model(m) if compensate_friction else None
+        self.servo = OsPPos(m.jnt_actfrcrange, kp=kp, kv=kv, kp_rot=kp_rot, kv_rot=kv_rot,
+                            friction=friction, dt=m.opt.timestep, **servo)
         self.target = OscTarget()
         self.pos = np.zeros(3)
         self.rot = np.zeros((3, 3))
@@ -192,6 +277,7 @@ class OscLoop:
         self.target.acc[:] = 0.0
         self.slow.update(self.d.qpos)
         self.velos.reset()
+        self.servo.integral[:] = 0.0
         self._count = 0
 
     def step(self) -> None:

@@ -38,16 +38,17 @@ def test_soft_gains_track_worse(arm):
 def sine_rms(m, d, *, feedforward: bool) -> float:
     """RMS error [m] over 4 s of a 0.15 m, 0.25 Hz side-to-side sine, after 4 s settling.
 
-    Joint damping is zeroed: the controller does not compensate friction, and the friction
-    lag (about 0.2 mm here) would hide the inertial lag that feed-forward removes."""
+    Joint friction is zeroed and the integral term is off, so that only the inertial lag
+    that feed-forward removes is left: the friction compensation would hide it otherwise."""
     from nudge.sim.model import PATH_X_AXIS, path_to_world, reset_to, solve_ik
     from nudge.sim.opspace import OscLoop
 
     amp, omega = 0.15, 2.0 * np.pi / 4.0  # [m], [rad/s]
     m.dof_damping[:] = 0.0
+    m.dof_frictionloss[:] = 0.0
     reset_to(m, d, solve_ik(m, path_to_world([0.0, 0.0])))
     d.qvel[:] = 0.0
-    loop = OscLoop(m, d)
+    loop = OscLoop(m, d, ki=0.0, ki_rot=0.0)
     loop.servo.feedforward = feedforward
     loop.hold_current_pose()
     err = []

@@ -1,0 +1,82 @@
+"""The joints' Coulomb friction: a joint sticks like a real PUMA's, and the controller tracks.
+
+Physics through real MuJoCo; the whole network through `run_script` on the MuJoCo backend.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from nudge.sim import replay
+from nudge.sim.dynamics import MujocoDynamics
+from nudge.sim.model import HOME_Q, load_model, reset_to, torque_limits
+from nudge.sim.mujoco_backend import MujocoBackend
+from nudge.sim.opspace import JointFriction, OscTarget, OsPPos, OsSlow
+from nudge.sim.script import parse_script
+
+RECTANGLE = "start: {shape: rectangle}\nduration: 3\n"
+
+
+def joint_travel(fraction: float, joint: int) -> float:
+    """[deg] how far `joint` turns in 1 s from rest at home, gravity held exactly, under
+    `fraction` of its Coulomb friction as extra torque."""
+    m = load_model()
+    d = mujoco.MjData(m)
+    dyn = MujocoDynamics(load_model())
+    reset_to(m, d, HOME_Q)
+    for _ in range(1000):
+        d.ctrl[:] = dyn.gravity_torques(d.qpos)
+        d.ctrl[joint] += fraction * m.dof_frictionloss[joint]
+        mujoco.mj_step(m, d)
+    return abs(math.degrees(d.qpos[joint] - HOME_Q[joint]))
+
+
+@pytest.mark.parametrize("joint", [0, 1, 2])
+def test_a_joint_sticks_below_its_breakaway_torque_and_turns_above_it(joint):
+    assert joint_travel(0.8, joint) < 0.01
+    assert joint_travel(1.2, joint) > 1.0
+
+
+def tracking_rms(monkeypatch, **servo) -> float:
+    """[m] RMS tip-to-reference distance after the first second of a 3 s rectangle."""
+    def factory(network, operator, script, seed):
+        return MujocoBackend(network, operator, seed=seed, noise=script.noise, **servo)
+
+    monkeypatch.setitem(replay.BACKENDS, "mujoco-test", factory)
+    result = replay.run_script(parse_script(RECTANGLE), backend="mujoco-test")
+    rows = np.array([row[:5] for row in result.trace.rows], dtype=float)
+    err = np.linalg.norm(rows[:, 1:3] - rows[:, 3:5], axis=1)
+    return math.sqrt(float(np.mean(err[rows[:, 0] >= 1.0] ** 2)))
+
+
+def test_the_paper_law_lags_on_the_real_arm_and_the_compensation_tracks(monkeypatch):
+    paper = tracking_rms(monkeypatch, friction=None, ki=0.0, ki_rot=0.0)
+    shipped = tracking_rms(monkeypatch)
+    print(f"\nrectangle with friction: paper's law {paper * 1e3:.3f} mm RMS, "
+          f"shipped {shipped * 1e3:.3f} mm")
+    assert paper > 2e-3
+    assert shipped < 0.5e-3
+
+
+def test_a_friction_model_a_third_off_still_tracks(monkeypatch):
+    m = load_model()
+    for scale in (0.7, 1.3):
+        rms = tracking_rms(monkeypatch, friction=JointFriction.of_model(m, scale=scale))
+        assert rms < 1e-3, scale
+
+
+def test_the_integral_term_stops_at_its_windup():
+    m = load_model()
+    slow = OsSlow(MujocoDynamics(m))
+    slow.update(HOME_Q)
+    servo = OsPPos(torque_limits(m), windup=2.0, windup_rot=10.0)
+    target = OscTarget()
+    pos = target.pos + np.array([1e-3, -1e-3, 0.0])  # 1 mm off, held for 10 s of calls
+    for _ in range(10000):
+        servo.update(pos, target.rot, np.zeros(6), target, slow)
+    np.testing.assert_allclose(servo.integral[:3], [2.0, -2.0, 0.0])  # ki times the integral
+    np.testing.assert_allclose(servo.integral[3:], 0.0, atol=1e-12)
