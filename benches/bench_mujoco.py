@@ -48,6 +48,7 @@ PUSH = 15.0  # [N] peak of the half-sine
 PUSH_TIME = 0.3  # [s]
 PUSH_AT = (0.0, 0.10)  # [m] the middle of the rectangle's top side
 WITHIN = 1e-3  # [m] "back on the path"
+SETTLED = 0.25e-3  # [m] "settled" after a push: within tracking error of the path
 
 
 def trace_array(result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -111,7 +112,7 @@ def tracked(family: str, laps: int, controller: str = SHIPPED, *, width: float =
     return {"family": family, "lap": lap, "duration": duration,
             "rms": math.sqrt(float(np.mean(err[late] ** 2))), "max": float(err[late].max()),
             "start": float(err[0]), "first_second": float(err[~late].max()),
-            "rtf": duration / wall, "saturated": result.backend.osppos.servo.saturated}
+            "rtf": duration / wall, "saturated": result.backend.osppos.servo.saturated_ticks}
 
 
 def tracking(laps: int, controller: str = SHIPPED) -> list[dict]:
@@ -153,9 +154,14 @@ impulses:
                    err_whole=float(np.linalg.norm(detected) / whole - 1), angle=angle)
     t, tip, ref = trace_array(result)
     dev = np.linalg.norm(tip - ref, axis=1)
+    along = (tip - ref)[:, 1]  # [m] signed, along the push (straight up)
+    end = start + PUSH_TIME
+    pushing, released = (t >= start) & (t <= end), (t > end) & (t <= end + 2.0)
+    settled = np.nonzero(released & (dev > SETTLED))[0]
+    out.update(yielded=float(along[pushing].max()), rebound=float(-along[released].min()),
+               settled=0.0 if len(settled) == 0 else float(t[settled[-1]] + 0.01 - end))
     during = (t >= start) & (t <= start + PUSH_TIME + 0.5)
     k = int(np.argmax(np.where(during, dev, -1.0)))
-    end = start + PUSH_TIME
     after = t >= end
     out_of = np.nonzero(after & (dev > WITHIN))[0]
     back = 0.0 if len(out_of) == 0 else float(t[out_of[-1]] + 0.01 - end)
@@ -182,7 +188,7 @@ def bare_step_rtf(steps: int = 20000, *, friction: bool = True) -> tuple[float, 
     return per * 1e6, m.opt.timestep / per
 
 
-def speed(seconds: float, repeat: int = 3) -> dict:
+def speed(seconds: float, repeat: int = 3, controller: str = SHIPPED) -> dict:
     """Simulated seconds per wall second of the loop alone: the difference between a run of
     `seconds` and a run of 1 s (same setup), best of `repeat`, so that neither setup nor a
     moment of load on this shared machine counts."""
@@ -190,10 +196,10 @@ def speed(seconds: float, repeat: int = 3) -> dict:
     for family in ("rectangle", "pick"):
         walls = {}
         for duration in (1.0, seconds):
-            walls[duration] = min(run(f"start: {{shape: {family}}}\nduration: {duration}\n")[1]
-                                  for _ in range(repeat))
+            text = f"start: {{shape: {family}}}\nduration: {duration}\n"
+            walls[duration] = min(run(text, controller)[1] for _ in range(repeat))
         out[family] = (seconds - 1.0) / (walls[seconds] - walls[1.0])
-    _, out["setup"] = run("start: {shape: rectangle}\nduration: 0.001\n")
+    _, out["setup"] = run("start: {shape: rectangle}\nduration: 0.001\n", controller)
     return out
 
 
@@ -244,8 +250,8 @@ def main() -> None:
         worst = max(r["rms"] for r in rows)
         cells = " ".join(f"{r['rms'] * 1e3:5.3f}/{r['max'] * 1e3:5.3f}" for r in rows)
         print(f"   {name:38s} {cells}   {worst * 1e3:.3f} mm "
-              f"{'PASS' if worst <= 2e-3 else 'FAIL'}" + (" (saturated)" if any(
-                  r["saturated"] for r in rows) else ""))
+              f"{'PASS' if worst <= 2e-3 else 'FAIL'}, torque at a limit in "
+              f"{sum(r['saturated'] for r in rows)} ms")
     print("   (each cell: RMS/max mm; target RMS <= 2 mm)\n")
 
     print("1b. tracking, shipped controller, every family at the parameter bounds' corners")
@@ -255,8 +261,9 @@ def main() -> None:
           f"RMS median {np.median([r['rms'] for r in rows]) * 1e3:.3f} mm, worst "
           f"{worst['rms'] * 1e3:.3f} mm ({worst['family']} {worst['width']:.2f} x "
           f"{worst['height']:.2f} m, {worst['period']:g} s); max "
-          f"{max(r['max'] for r in rows) * 1e3:.3f} mm; saturated in "
-          f"{sum(r['saturated'] for r in rows)}: {'PASS' if worst['rms'] <= 2e-3 else 'FAIL'}\n")
+          f"{max(r['max'] for r in rows) * 1e3:.3f} mm; torque at a limit in "
+          f"{sum(r['saturated'] for r in rows)} ms of all runs: "
+          f"{'PASS' if worst['rms'] <= 2e-3 else 'FAIL'}\n")
 
     print(f"2./3. sensing and compliance: {PUSH:g} N {PUSH_TIME:g} s half-sine up at "
           f"{PUSH_AT} m (rectangle top side)")
@@ -278,17 +285,24 @@ def main() -> None:
               f"onset (tracking baseline {s['baseline'] * 1e3:.3f} mm); within 1 mm again "
               f"{s['under']:.2f} s after onset, {s['back']:.2f} s after the push ends: "
               f"{'PASS' if s['back'] < 1.0 else 'FAIL'}")
+        print(f"      along the push: yields {s['yielded'] * 1e3:+.3f} mm while pushed, rebounds "
+              f"{s['rebound'] * 1e3:.3f} mm the other way after; within {SETTLED * 1e3:g} mm "
+              f"for good {s['settled']:.2f} s after the push ends")
 
     print(f"\n4. speed, whole loop, {args.speed_seconds:g} s simulated, no nudges")
     bare_us, bare = bare_step_rtf()
     dry_us, dry = bare_step_rtf(friction=False)
     sp = speed(args.speed_seconds)
+    before = speed(args.speed_seconds, controller=BEFORE)
     print(f"   bare mj_step          {bare_us:6.2f} us/step   {bare:7.1f}x real time "
           f"(frictionless joints: {dry_us:.2f} us, friction costs x{bare_us / dry_us:.2f})")
     for family in ("rectangle", "pick"):
         rtf = sp[family]
         print(f"   whole loop, {family:9s} {1e3 / rtf:6.1f} us/ms     {rtf:7.1f}x real time, "
               f"bare/loop {bare / rtf:5.1f}: {'PASS' if rtf >= 20 else 'FAIL'} (>= 20x)")
+    for family in ("rectangle", "pick"):
+        print(f"   {BEFORE}, {family}: {before[family]:5.1f}x real time; the shipped loop "
+              f"costs x{before[family] / sp[family]:.2f} of it (same run)")
     print(f"   (setup: {sp['setup'] * 1e3:.0f} ms per run, excluded)")
     costs, total = task_costs(min(args.speed_seconds, 10.0))
     print(f"   per task, us per simulated ms (instrumented run, {total:.1f} us/ms in all):")

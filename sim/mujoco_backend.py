@@ -10,7 +10,7 @@ fresh arrays that the writer never touches again):
 | `physics` | 1 ms | arm.torque, reference* | arm.q, arm.qdot, arm.tool_pose, ee.position, wrench |
 | `velos` | 1 ms | arm.qdot, os.slow | os.velocity, ee.velocity |
 | `osslow` | 10 ms | arm.q | os.slow |
-| `osppos` | 1 ms | reference, arm.tool_pose, os.velocity, os.slow | arm.torque |
+| `osppos` | 1 ms | reference, arm.tool_pose, os.velocity, os.slow, wrench | arm.torque |
 
 (* physics reads the reference only for the trace's `.reference`; its period is the timestep.)
 
@@ -35,6 +35,7 @@ its output at construction, so the first physics step already has a proper torqu
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -62,7 +63,7 @@ from .model import (
     torque_limits,
 )
 from .operator import ScriptedOperator
-from .opspace import JointFriction, OscTarget, OsPPos, OsSlow, Velos
+from .opspace import PUSH_SENSED, JointFriction, OscTarget, OsPPos, OsSlow, Velos
 from .wrist import WristSensor, apply_tool_force
 
 ARM_Q = "arm.q"  # joint angles [rad], (6,)
@@ -289,17 +290,21 @@ class VelosAgent:
 
 
 class OsPPosAgent:
-    """osppos: the servo, tau = J^T (Lambda F' + p), tool orientation held at TOOL_ROTATION."""
+    """osppos: the servo, tau = J^T (Lambda F' + p), tool orientation held at TOOL_ROTATION,
+    with the joints' friction compensated (feed-forward from the MJCF's model and an integral
+    term that holds still while the wrist senses the operator's push)."""
 
     name = "osppos"
 
     def __init__(self, m: mujoco.MjModel, board: Blackboard,
                  start: tuple[np.ndarray, np.ndarray, np.ndarray], *,
-                 period: float = SERVO_PERIOD, **gains: float):
-        """gains: kp, kv [1/s^2, 1/s], kp_rot, kv_rot as in `OsPPos` (per unit of Lambda)."""
+                 period: float = SERVO_PERIOD, **gains):
+        """gains: `OsPPos` settings: kp, kv [1/s^2, 1/s], kp_rot, kv_rot (per unit of
+        Lambda), ki, ki_rot, windup, windup_rot, feedforward, and friction (a
+        `JointFriction`, default the MJCF's; None for the paper's law alone)."""
         self.period = period
         self.client = board.client(
-            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW],
+            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW, keys.WRENCH],
             writes=[ARM_TORQUE])
         self.reference = ReferenceReader(self.client, start)
         gains.setdefault("friction", JointFriction.of_model(m))
@@ -313,6 +318,8 @@ class OsPPosAgent:
         twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
         if pose is None or twist is None or slow is None:
             return
+        wrench = self.client.get(keys.WRENCH)
+        self.servo.hold_integral = wrench is not None and math.hypot(*wrench) > PUSH_SENSED
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
@@ -331,8 +338,8 @@ class MujocoBackend:
     name = "mujoco"
 
     def __init__(self, network: Network, operator: ScriptedOperator, *, seed: int = 0,
-                 noise: float = 0.0, **gains: float):
-        """noise [N] wrench noise std per axis; gains go to OsPPos (kp, kv, kp_rot, kv_rot)."""
+                 noise: float = 0.0, **gains):
+        """noise [N] wrench noise std per axis; gains go to `OsPPosAgent` (and `OsPPos`)."""
         board = network.board
         self.m = load_model()
         self.d = mujoco.MjData(self.m)

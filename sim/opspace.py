@@ -20,7 +20,8 @@ documented in docs/robot.md, make it track again:
 
 The feed-forward cancels the friction the model expects along the reference motion; the
 small integral term pulls the tool out of the stiction band where the reference stops or
-turns, and absorbs a friction model that is off by a third.
+turns, and absorbs a friction model that is off by a third. The integral holds still while
+the wrist senses the operator (`OsPPos.hold_integral`) and while a torque is at its limit.
 
 As in the paper the work is split three ways, each a small class with arrays allocated
 once, communicating only through plain arrays (later: a blackboard):
@@ -42,6 +43,12 @@ import numpy as np
 
 from nudge.sim.dynamics import Dynamics, MujocoDynamics
 from nudge.sim.model import TOOL_ROTATION, TOOL_TIP_SITE, OrientationError, site_id
+from nudge.sim.wrist import WristSensor
+
+# [N] a sensed external force above this holds the integral term still: it must not learn
+# the operator's push as a friction error and throw the tool back when the push ends. The
+# impulse detector's own release threshold, well above the sensor noise.
+PUSH_SENSED = 1.5
 
 
 @dataclass
@@ -110,7 +117,7 @@ class Velos:
         return self.twist
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class JointFriction:
     """The controller's model of the joints' friction, cancelled along the reference motion.
 
@@ -157,16 +164,18 @@ class OsPPos:
         ki: float = 12000.0,
         ki_rot: float = 1500.0,
         windup: float = 2.0,
-        windup_rot: float = 10.0,
+        windup_rot: float = 3.0,
         dt: float = 0.001,
     ) -> None:
         """Gains of the unit-inertia servo, i.e. per unit of Lambda:
 
         kp [N/m per kg = 1/s^2], kv [N s/m per kg = 1/s] for the position;
         kp_rot [N m/rad per kg m^2 = 1/s^2], kv_rot [1/s] for the orientation.
-        kp = 1600, kv = 80 is a critically damped 40 rad/s (6.4 Hz) loop.
+        kp = 1600, kv = 80 alone is a critically damped 40 rad/s (6.4 Hz) loop; with the
+        default ki the position poles are -54.8 and -12.6 +- 7.8j rad/s.
         torque_limits: (nv, 2) [N m]; feedforward adds the target acceleration to F'm;
-        friction: the model whose torque is added along the reference (None: none);
+        friction: the model whose torque is added along the reference (None: none; the
+        model comes from the arm's MJCF, `JointFriction.of_model(m)`);
         ki [1/s^3], ki_rot [1/s^3]: integral gains on the pose error, per unit of Lambda;
         windup [m/s^2], windup_rot [rad/s^2]: the most the integral term may add to F'm per
         axis, so that it can pull the tool out of the stiction band and absorb a friction
@@ -183,6 +192,9 @@ class OsPPos:
         self._windup = np.array(3 * [windup] + 3 * [windup_rot])
         self._windup_low = -self._windup
         self.integral = np.zeros(6)  # [m/s^2], [rad/s^2] ki times the pose error's integral
+        self.hold_integral = False  # set while the operator pushes (see PUSH_SENSED)
+        self._saturated_last = False  # anti-windup: no integration after a clamped command
+        self.saturated_ticks = 0  # how many commands hit a motor limit so far
         self._qdot_ref = np.zeros(len(torque_limits))
         self._scratch = np.zeros(len(torque_limits))
         self.lo = np.ascontiguousarray(torque_limits[:, 0])
@@ -201,7 +213,8 @@ class OsPPos:
         f, e = self.force, self._err
         np.subtract(pos, target.pos, out=e[:3])
         e[3:] = self._rot_error(rot, target.rot)
-        if self._integrate:  # np.minimum and np.maximum: np.clip costs 4x more on 6 numbers
+        integrate = self._integrate and not (self.hold_integral or self._saturated_last)
+        if integrate:  # np.minimum and np.maximum: np.clip costs 4x more on 6 numbers
             i = self.integral
             np.multiply(e, self._ki_dt, out=self._derr)
             i += self._derr
@@ -224,12 +237,14 @@ class OsPPos:
         self._unclamped[:] = tau
         np.minimum(tau, self.hi, out=tau)
         np.maximum(tau, self.lo, out=tau)
+        self._saturated_last = saturated = bool((self._unclamped != tau).any())
+        self.saturated_ticks += saturated
         return tau
 
     @property
     def saturated(self) -> bool:
-        """Whether the last command hit a motor limit (computed when asked, not at 1 kHz)."""
-        return bool((self._unclamped != self.tau).any())
+        """Whether the last command hit a motor limit."""
+        return self._saturated_last
 
 
 class OscLoop:
@@ -250,19 +265,22 @@ class OscLoop:
         kv_rot: float = 40.0,
         velocity_cutoff_hz: float = 100.0,
         compensate_friction: bool = True,
-        **servo: float,
+        **servo,
     ) -> None:
         """Gains as in `OsPPos` ([1/s^2], [1/s]); slow_every [steps]; cutoff [Hz];
-        compensate_friction: cancel the model's joint friction along the reference;
-        servo: more `OsPPos` settings (ki, ki_rot, windup, windup_rot)."""
+        compensate_friction: cancel the model's joint friction along the reference (unless
+        `servo` gives a `friction` of its own); servo: more `OsPPos` settings (friction, ki,
+        ki_rot, windup, windup_rot, feedforward). The wrist sensor's estimate holds the
+        integral term still while something pushes the tool, as on the MuJoCo backend."""
         self.m, self.d = m, d
         self.site = site_id(m, site)
         self.slow_every = slow_every
         self.slow = OsSlow(MujocoDynamics(m, site=site) if dynamics is None else dynamics)
         self.velos = Velos(cutoff_hz=velocity_cutoff_hz, dt=m.opt.timestep)
-        friction = JointFriction.of_model(m) if compensate_friction else None
+        servo.setdefault("friction", JointFriction.of_model(m) if compensate_friction else None)
         self.servo = OsPPos(m.jnt_actfrcrange, kp=kp, kv=kv, kp_rot=kp_rot, kv_rot=kv_rot,
-                            friction=friction, dt=m.opt.timestep, **servo)
+                            dt=m.opt.timestep, **servo)
+        self.wrist = WristSensor(m)
         self.target = OscTarget()
         self.pos = np.zeros(3)
         self.rot = np.zeros((3, 3))
@@ -278,6 +296,7 @@ class OscLoop:
         self.slow.update(self.d.qpos)
         self.velos.reset()
         self.servo.integral[:] = 0.0
+        self.servo.hold_integral = False
         self._count = 0
 
     def step(self) -> None:
@@ -292,3 +311,5 @@ class OscLoop:
         twist = self.velos.update(d.qvel, self.slow.jac)
         d.ctrl[:] = self.servo.update(self.pos, self.rot, twist, self.target, self.slow)
         mujoco.mj_step2(m, d)
+        # The sensor describes the step just taken (read before the next mj_step1).
+        self.servo.hold_integral = bool(np.linalg.norm(self.wrist.update(d)) > PUSH_SENSED)

@@ -13,7 +13,15 @@ Two toolbox models are built from the published tables:
 Armature convention: the MJCF's joint armature is the motor rotor inertia reflected through
 the gearbox, Jm G^2 (kg m^2, link side), which the toolbox adds to M(q) when Jm and G are set.
 M(q) is compared without it (toolbox Jm = 0, MJCF armature subtracted), then the armature on
-its own.
+its own. Jm is AKB86's (291, 409, 299, 35, 35, 35 x 1e-6 kg m^2), not the stock toolbox
+Puma560's (200 and 33 x 1e-6).
+
+roboticstoolbox-python has no `puma560akb` model, so the AKB86 table is written out below.
+The dynamics tests therefore check the toolbox's recursive Newton-Euler against MuJoCo's on
+the same published numbers: that the MJCF places every frame, COM and inertia the way the
+modified-DH convention means them. The stock Puma560 (other parameter sources: CA94's
+consensus, d4 = 0.4318 m, a 0.67183 m pedestal) differs from both by up to 2.4 N m of
+gravity torque on joint 2, as the parameter literature does.
 """
 
 from __future__ import annotations
@@ -112,38 +120,56 @@ def standard_robot(rtb):
     return rtb.DHRobot(links, name="puma560 (AKB86 lengths)")
 
 
-def test_forward_kinematics_match_the_toolbox_under_the_joint_map(rtb, arm):
-    from spatialmath import SE3
-
-    m = arm
+def flange_error(rtb, m: mujoco.MjModel, offset: np.ndarray, to_flange) -> float:
+    """Worst difference between the MJCF's flange pose and the toolbox's frame 6 times
+    `to_flange`, with q_here = q_toolbox + offset, over random configurations [m, or 1]."""
     d = mujoco.MjData(m)
     robot = standard_robot(rtb)
     flange = body_id(m, TOOL_BODY)  # the tool body's frame is the flange face
-    to_flange = SE3.Tz(FLANGE) * SE3.Rz(math.pi)
     worst = 0.0
     for q in configurations(m, 1):
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
-        pose = robot.fkine(q - OFFSET) * to_flange
+        pose = robot.fkine(q - offset) * to_flange
         worst = max(worst, np.abs(pose.t - d.xpos[flange]).max(),
                     np.abs(pose.R - d.xmat[flange].reshape(3, 3)).max())
+    return worst
+
+
+def test_forward_kinematics_match_the_toolbox_under_the_joint_map(rtb, arm):
+    from spatialmath import SE3
+
+    worst = flange_error(rtb, arm, OFFSET, SE3.Tz(FLANGE) * SE3.Rz(math.pi))
     print(f"flange pose against the toolbox: {worst:.1e}")
     assert worst < TOLERANCE
 
 
-def test_the_old_sign_map_puts_the_flange_far_off(rtb, arm):
-    """Control: the map the model's README used to give (q = s q_toolbox) is wrong."""
+@pytest.mark.parametrize("wrong", ["offset 1e-6 rad on j2", "no Rz(180)", "old sign map"])
+def test_a_slightly_wrong_map_fails_the_comparison(rtb, arm, wrong):
+    """Controls for the test above: each of these maps is measurably wrong."""
     from spatialmath import SE3
 
-    m = arm
-    d = mujoco.MjData(m)
+    offset, to_flange = OFFSET.copy(), SE3.Tz(FLANGE) * SE3.Rz(math.pi)
+    if wrong == "offset 1e-6 rad on j2":
+        offset[1] += 1e-6
+    elif wrong == "no Rz(180)":
+        to_flange = SE3.Tz(FLANGE)
+    if wrong != "old sign map":
+        assert flange_error(rtb, arm, offset, to_flange) > 100 * TOLERANCE
+        return
+    # The map the model's README once gave, q_here = s q_toolbox: orientations right, the
+    # shoulder offset on the other side, so the flange lands about 0.3 m away.
+    d = mujoco.MjData(arm)
     robot = standard_robot(rtb)
-    flange = body_id(m, TOOL_BODY)
+    flange = body_id(arm, TOOL_BODY)
     signs = np.array([1, -1, -1, 1, -1, 1])
-    q = configurations(m, 2)[0] / 4.0
-    d.qpos[:] = signs * q
-    mujoco.mj_kinematics(m, d)
-    assert np.linalg.norm((robot.fkine(q) * SE3.Tz(FLANGE)).t - d.xpos[flange]) > 0.1
+    worst = 0.0
+    for q in configurations(arm, 2):
+        d.qpos[:] = signs * q
+        mujoco.mj_kinematics(arm, d)
+        worst = max(worst, np.linalg.norm((robot.fkine(q) * SE3.Tz(FLANGE)).t - d.xpos[flange]))
+    print(f"old sign map: flange up to {worst:.3f} m off")
+    assert worst > 0.25
 
 
 def test_joint_limits_are_the_toolboxs_mapped(rtb, arm):

@@ -9,7 +9,7 @@
   along +x, forearm pointing straight up). q = q_toolbox + (180, 180, 180, 0, 0, 0) deg
   maps the Robotics Toolbox's standard-DH Puma560 angles onto these (README.md).
 
-  Joint friction: viscous (damping = B G^2) and Coulomb (frictionloss = |Tc| G), both link
+  Joint friction: viscous (damping = B G^2) and Coulomb (frictionloss = mean |Tc| |G|), both link
   side, with a stiff friction constraint so that a joint below its breakaway torque sticks.
 
   Units: m, kg, kg m^2, N m, N m s/rad, degrees for angles.
