@@ -4,14 +4,26 @@ The network is built as `nudge sim` builds it (rule files, carttraj, preprocessi
 MuJoCo backend's four agents), from a script or from `--shape/--width/...`, and the
 scheduler is stepped in real time while `mujoco.viewer.launch_passive` shows the arm.
 
+The view (`nudge.sim.live_scene`): the camera faces the path plane from the operator's side
+(`--camera`); the viewer's user scene shows the reference path (the one being left fades
+out during a blend), the tool's trail over the last lap, each detected impulse as a
+numbered arrow for a few seconds and the force being applied; its text overlay shows the
+shape, the size, the token holder, the runner-up and every agent's confidence as a bar.
+
 Nudging: double-click the tool (or any link) to select it, then Ctrl+right-drag. At each
 `viewer.sync()` the viewer writes its perturbation into `xfrc_applied`; right after the sync
 `ViewerForce` turns the drag into a force ON THE TOOL for the physics agent, so the wrist
 sensor feels it (a force left on another link would move the arm unseen by the sensor, and
-the physics agent rewrites the tool's `xfrc_applied` every step anyway). By default the
-drag is a force handle, 1000 N/m (`--drag-stiffness`): a 1.5 cm drag gives 15 N;
-`--drag spring` uses the viewer's own damped spring instead (see `ViewerForce`). A script's
-impulses go in on top, after the sync.
+the physics agent rewrites the tool's `xfrc_applied` every step anyway). The drag is
+projected onto the path plane: the part along the plane's normal is dropped (and said so
+once), since the perception reads only in-plane forces. By default it is a force handle,
+200 N/m of mouse travel (`--drag-stiffness`): about 10 N for a 50 px drag at the default
+camera in an 800 px high window; `--drag spring` uses the viewer's own damped spring
+instead (see `ViewerForce`). The arrow keys give a 15 N, 0.3 s nudge at the tool in their
+direction (`KeyNudges`), for people without a mouse. A script's impulses go in on top.
+
+Escape or closing the window stops; so does the end of a script's `duration` (unless
+`--forever`). `--out` then writes the run folder as `nudge sim` does, figure included.
 
 Without a display (neither DISPLAY nor WAYLAND_DISPLAY set, or no window can be opened) it
 says so and exits with code 2: the viewer would otherwise end the process from C.
@@ -20,6 +32,7 @@ says so and exits with code 2: the viewer would otherwise end the process from C
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -29,12 +42,23 @@ from pathlib import Path
 
 import numpy as np
 
+CAMERA_NAMES = ("task", "side", "top", "stock")  # kept equal to nudge.sim.live_scene.CAMERAS
+
 HELP = "run the MuJoCo robot live in MuJoCo's viewer and nudge its tool with the mouse"
 
 FRAME = 1.0 / 60.0  # [s] wall time between viewer syncs
 MAX_LAG = 0.1  # [s] if the simulation falls further behind real time, it skips ahead
-DRAG_STIFFNESS = 1000.0  # [N/m] of a drag: 1.5 cm gives 15 N
+DRAG_STIFFNESS = 200.0  # [N/m] of a drag: 5 cm (50 px at the task camera) gives 10 N
 DRAG_MODES = ("handle", "spring")
+OUT_OF_PLANE = 1.0  # [N] a dropped out-of-plane part above this is reported (once)
+KEY_FORCE = 15.0  # [N] peak of an arrow key's nudge
+KEY_DURATION = 0.3  # [s] its length (a half-sine)
+# GLFW key codes the viewer passes to key_callback
+KEY_ESCAPE, KEY_RIGHT, KEY_LEFT, KEY_DOWN, KEY_UP = 256, 262, 263, 264, 265
+KEY_DIRECTIONS = {KEY_RIGHT: (1.0, 0.0), KEY_LEFT: (-1.0, 0.0), KEY_UP: (0.0, 1.0),
+                  KEY_DOWN: (0.0, -1.0)}  # path coordinates: x to the right, z up
+CAMERA_FRAMES = 10  # the first frames re-set the camera: the viewer resets it while starting
+HELP_LINE = "Ctrl+right-drag the tool to nudge it; arrow keys: a 15 N nudge; Esc: stop"
 _PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed")
 
 _PROBE = "import sys, glfw\nok = glfw.init()\nglfw.terminate()\nsys.exit(0 if ok else 1)\n"
@@ -54,14 +78,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rules", type=Path, default=None,
                         help="folder of rule files (default: the script's, else the shipped)")
     parser.add_argument("--duration", type=float, default=None,
-                        help="[s] stop after this much simulated time (default: when closed)")
+                        help="[s] stop after this much simulated time (default: the "
+                             "script's duration; without a script, when closed)")
+    parser.add_argument("--forever", action="store_true",
+                        help="ignore the script's duration: run until the window is closed")
+    parser.add_argument("--camera", choices=tuple(CAMERA_NAMES), default="task",
+                        help="the starting view: task (facing the path plane from the "
+                             "operator's side), side, top, or stock (MuJoCo's default)")
     parser.add_argument("--drag-stiffness", type=float, default=DRAG_STIFFNESS,
-                        help="[N/m] force per metre of Ctrl+right-drag")
+                        help="[N/m] force per metre of Ctrl+right-drag (default: about 10 N "
+                             "for 50 px at the task camera)")
     parser.add_argument("--drag", choices=DRAG_MODES, default="handle",
                         help="handle: the drag's length sets the force; spring: the viewer's "
                              "own damped spring force (see the module doc)")
     parser.add_argument("--out", type=Path, default=None,
-                        help="folder for events.jsonl and trace.csv when the session ends")
+                        help="folder for events.jsonl, trace.csv and figure.png when the "
+                             "session ends")
+    parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
 
 
 def display_problem() -> str | None:
@@ -136,11 +169,16 @@ class ViewerForce:
       spring of vis.map.stiffness times the effective mass at the picked point, critically
       damped), rescaled to `stiffness` and moved to the tool.
 
+    Either way the force is projected onto the path plane: the perception reads only the
+    in-plane part, and a push along the plane's normal would move the arm off its path
+    without telling the network anything. The first time a drag loses more than
+    OUT_OF_PLANE newtons that way, it says so once (`report`, print by default).
+
     Ctrl+left-drag (rotation) on the tool passes its torque through in both modes."""
 
     def __init__(self, backend, *, stiffness: float = DRAG_STIFFNESS,
-                 mode: str = "handle") -> None:
-        from nudge.sim.model import TOOL_BODY, body_id
+                 mode: str = "handle", report=print) -> None:
+        from nudge.sim.model import PATH_NORMAL, TOOL_BODY, body_id
 
         if mode not in DRAG_MODES:
             raise ValueError(f"drag mode {mode!r}; valid: {', '.join(DRAG_MODES)}")
@@ -151,6 +189,10 @@ class ViewerForce:
         self.stiffness = stiffness  # [N/m]
         self.mode = mode
         self.anchor: np.ndarray | None = None  # [m] mouse point when the drag started
+        self.normal = PATH_NORMAL
+        self.report = report
+        self.dropped = 0.0  # [N] the out-of-plane part left out of the latest drag force
+        self._told = False
 
     def take(self, perturb) -> None:
         """Call right after viewer.sync(): move what it wrote to the physics agent."""
@@ -171,9 +213,55 @@ class ViewerForce:
         else:
             spring = self.m.vis.map.stiffness * max(float(perturb.localmass), 1e-9)
             external[:3] = xfrc[sel, :3] * (self.stiffness / spring)
+        out_of_plane = float(external[:3] @ self.normal)
+        external[:3] -= out_of_plane * self.normal
+        self.dropped = abs(out_of_plane)
+        if self.dropped > OUT_OF_PLANE and not self._told:
+            self._told = True
+            self.report(f"live: the drag pushed {self.dropped:.0f} N out of the path plane; "
+                        "only its in-plane part is applied (the network reads nothing else). "
+                        "Drag across the screen at the task camera to stay in the plane.")
         if sel == self.tool and active & mujoco.mjtPertBit.mjPERT_ROTATE:
             external[3:] = xfrc[sel, 3:]
         xfrc[:] = 0.0  # the physics agent writes the tool's row every step
+
+    @property
+    def force(self) -> np.ndarray:
+        """[N] the drag's force on the tool now, world frame (after projection)."""
+        return self.physics.external[:3]
+
+
+class KeyNudges:
+    """Arrow keys as nudges: each press starts a KEY_FORCE, KEY_DURATION half-sine at the tool
+    in its direction (path coordinates: right, left, up, down), added to the drag's force.
+
+    `press` may be called from the viewer's UI thread; `force` from the simulation loop."""
+
+    def __init__(self) -> None:
+        self._queue: list[tuple[float, float]] = []  # directions pressed, not yet started
+        self._lock = threading.Lock()
+        self.active: list[tuple[float, tuple[float, float]]] = []  # (start [s], direction)
+
+    def press(self, key: int) -> bool:
+        """Queue the nudge of an arrow key; False for any other key."""
+        direction = KEY_DIRECTIONS.get(key)
+        if direction is None:
+            return False
+        with self._lock:
+            self._queue.append(direction)
+        return True
+
+    def force(self, t: float) -> tuple[float, float]:
+        """[N] the keys' force at simulated time t, path coordinates (fx, fz)."""
+        with self._lock:
+            self.active.extend((t, d) for d in self._queue)
+            self._queue.clear()
+        self.active = [(t0, d) for t0, d in self.active if t - t0 <= KEY_DURATION]
+        fx = fz = 0.0
+        for t0, (dx, dz) in self.active:
+            scale = KEY_FORCE * math.sin(math.pi * min(max((t - t0) / KEY_DURATION, 0.0), 1.0))
+            fx, fz = fx + scale * dx, fz + scale * dz
+        return fx, fz
 
 
 def run(args: argparse.Namespace) -> int:
@@ -212,47 +300,90 @@ def run(args: argparse.Namespace) -> int:
         message = error.args[0] if isinstance(error, KeyError) and error.args else error
         print(f"nudge live: {message}", file=sys.stderr)
         return 2
-    return _session(args, network, backend, log, recorder)
+    return _session(args, script, network, backend, log, recorder)
 
 
-def _session(args, network, backend, log, recorder) -> int:
+def _limit(args: argparse.Namespace, script) -> float | None:
+    """[s] when the session stops by itself: --duration, else the script's duration (unless
+    --forever or there is no script), else never."""
+    if args.duration is not None:
+        return args.duration
+    if args.forever or args.script is None:
+        return None
+    return script.duration
+
+
+def _session(args, script, network, backend, log, recorder) -> int:
     import mujoco.viewer
 
     from nudge.runtime.paths import RuleRuntimeError
+    from nudge.sim.live_scene import LiveScene, set_camera
+    from nudge.sim.model import PATH_X_AXIS, PATH_Z_AXIS
 
     drag = ViewerForce(backend, stiffness=args.drag_stiffness, mode=args.drag)
+    keys = KeyNudges()
+    escape = threading.Event()
+
+    def on_key(key: int) -> None:  # on the viewer's UI thread
+        if key == KEY_ESCAPE:
+            escape.set()
+        else:
+            keys.press(key)
+
+    live = LiveScene(network, backend, log, title=script.source, help_text=HELP_LINE)
+    limit = _limit(args, script)
     before = set(threading.enumerate())
     try:
-        viewer = mujoco.viewer.launch_passive(backend.m, backend.d)
+        viewer = mujoco.viewer.launch_passive(backend.m, backend.d, key_callback=on_key,
+                                              show_left_ui=False, show_right_ui=False)
     except Exception as error:  # noqa: BLE001 - any viewer failure is "no display" for us
         print(f"nudge live: the viewer could not start: {type(error).__name__}: {error}",
               file=sys.stderr)
         return 2
     ui_threads = [t for t in threading.enumerate() if t not in before]
+    frames = 0
     shape = network.value("shape")
-    print(f"live: {shape}, period {network.carttraj.traj.period:g} s. Double-click the tool, "
-          "then Ctrl+right-drag to nudge it; close the window (or Ctrl+C) to stop.",
-          flush=True)
+    until = f"for {limit:g} s" if limit is not None else "until you close the window"
+    print(f"live: {shape}, period {network.carttraj.traj.period:g} s, {until}. "
+          f"{HELP_LINE}.", flush=True)
+    physics = backend.physics
     sim_t, wall0 = 0.0, time.perf_counter()
     stopped = None
+    reason = "closed"
     try:
         with viewer:
-            while viewer.is_running() and (args.duration is None or sim_t < args.duration):
+            while viewer.is_running():
+                if escape.is_set():
+                    reason = "escape"
+                    break
+                if limit is not None and sim_t >= limit:
+                    reason = "duration"
+                    break
                 target = time.perf_counter() - wall0
                 if target - sim_t > MAX_LAG:  # fell behind (window dragged, slow machine)
                     wall0 += target - sim_t - MAX_LAG
                     target = sim_t + MAX_LAG
-                if args.duration is not None:
-                    target = min(target, args.duration)
+                if limit is not None:
+                    target = min(target, limit)
                 network.run_until(target)
                 sim_t = target
+                live.update(sim_t, applying=physics.external[:3].copy())
+                with viewer.lock():
+                    viewer.user_scn.ngeom = 0
+                    live.draw(viewer.user_scn)
+                    if frames < CAMERA_FRAMES:  # the viewer sets its own camera at first
+                        set_camera(viewer.cam, args.camera, backend.m)
+                viewer.set_texts(live.overlay())  # takes the viewer's lock itself
                 viewer.sync()
+                frames += 1
                 drag.take(viewer.perturb)
+                kx, kz = keys.force(sim_t)
+                physics.external[:3] += kx * PATH_X_AXIS + kz * PATH_Z_AXIS
                 pause = wall0 + sim_t + FRAME - time.perf_counter()
                 if pause > 0:
                     time.sleep(pause)
     except KeyboardInterrupt:
-        pass
+        reason = "interrupted"
     except RuleRuntimeError as error:  # a rule file failed: stop, and keep what was recorded
         stopped = error
         sim_t = network.scheduler.now
@@ -261,13 +392,30 @@ def _session(args, network, backend, log, recorder) -> int:
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
     final = network.carttraj.traj
-    log("end", {"t": sim_t, "shape": final.family,
+    log("end", {"t": sim_t, "shape": final.family, "reason": reason,
                 "params": {k: round(v, 6) for k, v in final.params.items()}})
-    print(f"stopped at {sim_t:.2f} s: {final.family}, {len(log.of_kind('impulse'))} "
-          "impulses detected", flush=True)
+    print(f"stopped at {sim_t:.2f} s ({reason}): {final.family}, "
+          f"{len(log.of_kind('impulse'))} impulses detected", flush=True)
     if args.out is not None:
-        from nudge.sim.recorder import write_run
-
-        write_run(args.out, log, recorder)
-        print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
+        return max(_write(args, log, recorder), 1 if stopped is not None else 0)
     return 1 if stopped is not None else 0
+
+
+def _write(args, log, recorder) -> int:
+    """The run folder, as `nudge sim` writes it: events, trace and (unless --no-plot) the
+    figure, titled with the script's name."""
+    from nudge.sim.recorder import write_run
+
+    write_run(args.out, log, recorder)
+    print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
+    if args.no_plot:
+        return 0
+    from nudge.sim.plots import draw_run
+
+    try:
+        print(f"wrote {draw_run(args.out)}")
+    except (OSError, ValueError) as error:
+        print(f"nudge live: the run is recorded, but its figure failed: {error}",
+              file=sys.stderr)
+        return 1
+    return 0

@@ -176,6 +176,17 @@ class CartTraj:
     def in_transition(self, t: float) -> bool:
         return isinstance(self._motion, _Blend) and t < self._motion.t_end
 
+    def leaving(self, t: float) -> tuple[Lap, float] | None:
+        """While a blend runs at t: the lap being left and how far the blend has gone, from
+        0 to 1 (for a display that fades the old path out); None otherwise."""
+        motion = self._motion
+        if not isinstance(motion, _Blend) or t >= motion.t_end:
+            return None
+        old = motion.old
+        while isinstance(old, _Blend):
+            old = old.new
+        return old.lap, max(0.0, (t - motion.t0) / motion.duration)
+
     # --- reference -------------------------------------------------------------------
     def _prune(self, t: float) -> None:
         while isinstance(self._motion, _Blend) and t >= self._motion.t_end:

@@ -466,7 +466,8 @@ def build_figure(run: Run) -> Figure:
                f"backend {start['backend']}" if "backend" in start else "",
                f"period {run.period:g} s" if run.period else ""]
     visited = " \u2192 ".join(p.shape for p in run.phases)
-    fig.suptitle(f"Run {run.folder.resolve().name}: {visited}   "
+    name = start.get("script") or f"Run {run.folder.resolve().name}"  # the script, if logged
+    fig.suptitle(f"{name}: {visited}   "
                  + ", ".join(d for d in details if d), fontsize=13)
     fig.draw_without_rendering()  # the layout: now label sizes and places are known in pixels
     renderer = fig.canvas.get_renderer()

@@ -132,7 +132,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in traj.params.items()}
     on_event("start", {
-        "t": 0.0, "shape": start.shape, "params": params, "period": script.period,
+        "t": 0.0, "script": script.source, "shape": start.shape, "params": params,
+        "period": script.period,
         "seed": seed, "backend": backend_name, "agents": agents,
         # where the rules came from, absolute, so that `nudge explain` finds them anywhere
         "rules": str(Path(rules or script.resolve(base)).resolve())

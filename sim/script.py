@@ -16,6 +16,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    PrivateAttr,
     ValidationError,
     model_validator,
 )
@@ -99,6 +100,12 @@ class Script(_Strict):
     impulses: tuple[Impulse, ...] = ()
     directives: tuple[Directive, ...] = ()
     description: str | None = None
+    _source: str = PrivateAttr("script")  # where the script came from: a path, or a name
+
+    @property
+    def source(self) -> str:
+        """The file the script was read from (as given), or the name it was parsed under."""
+        return self._source
 
     def resolve(self, base: Path) -> Path | None:
         """The rules folder, relative to the script's own folder."""
@@ -125,9 +132,11 @@ def parse_script(text: str, *, name: str = "script") -> Script:
     if not isinstance(data, dict):
         raise ScriptError(f"{name}: a script is a mapping with 'start', 'duration', ...")
     try:
-        return Script.model_validate(data)
+        script = Script.model_validate(data)
     except ValidationError as error:
         raise ScriptError(f"{name}: invalid script\n{_describe(error)}") from None
+    script._source = name
+    return script
 
 
 def load_script(path: str | Path) -> Script:

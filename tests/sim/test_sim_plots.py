@@ -414,3 +414,14 @@ def test_nudge_plot_to_a_missing_folder_exits_2_before_drawing(shared_run, tmp_p
     assert main(["plot", str(shared_run), "--out", str(tmp_path / "no" / "f.png")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("nudge plot: ") and "no such folder for the figure" in err
+
+
+def test_the_title_names_the_script_that_was_run(tmp_path):
+    """`nudge sim` and `nudge live` log the script's name; the figure's title uses it."""
+    script = tmp_path / "my pulls.yaml"
+    script.write_text("start: {shape: rectangle}\nduration: 2\nbackend: kinematic\n")
+    out = tmp_path / "run-folder"
+    assert main(["sim", str(script), "--out", str(out), "--no-plot"]) == 0
+    title = build_figure(load_run(out))._suptitle.get_text()
+    assert title.startswith(f"{script}:")
+    assert "run-folder" not in title
