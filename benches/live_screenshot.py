@@ -5,7 +5,7 @@ of `nudge live` (`nudge.sim.live_scene`) and the task camera, and the frame at `
 seconds is rendered offscreen at 1280 x 800 by MuJoCo's renderer: the arm, the reference
 path, the tool's trail, the numbered impulse arrows and the overlay, as in the viewer.
 
-Run:  python benches/live_screenshot.py [--at 5.6] [--out docs/live.png]
+Run:  python benches/live_screenshot.py [--at 5.4] [--out docs/live.png]
 """
 
 from __future__ import annotations
@@ -29,11 +29,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--at", type=float, default=5.6, help="[s] the moment to show")
+    parser.add_argument("--at", type=float, default=5.4, help="[s] the moment to show")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "live.png")
     args = parser.parse_args()
     script = load_script(Path("examples") / "figure6.yaml") if Path("examples").is_dir() \
-        else load_script(ROOT / "examples" / "figure6.yaml")
+        else load_script(ROOT / "examples" / "figure6.yaml")  # the name the overlay shows
     network, backend, events, _ = build(script, base=ROOT / "examples", seed=script.seed,
                                         rules=None, noise=script.noise)
     live = LiveScene(network, backend, events, title=script.source, help_text=HELP_LINE)

@@ -54,17 +54,28 @@ OUT_OF_PLANE = 1.0  # [N] a dropped out-of-plane part above this is reported (on
 KEY_FORCE = 15.0  # [N] peak of an arrow key's nudge
 KEY_DURATION = 0.3  # [s] its length (a half-sine)
 # GLFW key codes the viewer passes to key_callback
-KEY_ESCAPE, KEY_RIGHT, KEY_LEFT, KEY_DOWN, KEY_UP = 256, 262, 263, 264, 265
+KEY_ESCAPE, KEY_RIGHT, KEY_LEFT, KEY_DOWN, KEY_UP, KEY_HOME = 256, 262, 263, 264, 265, 268
 KEY_DIRECTIONS = {KEY_RIGHT: (1.0, 0.0), KEY_LEFT: (-1.0, 0.0), KEY_UP: (0.0, 1.0),
                   KEY_DOWN: (0.0, -1.0)}  # path coordinates: x to the right, z up
 CAMERA_FRAMES = 10  # the first frames re-set the camera: the viewer resets it while starting
-HELP_LINE = "Ctrl+right-drag the tool to nudge it; arrow keys: a 15 N nudge; Esc: stop"
+HELP_LINE = ("double-click the arm, Ctrl+right-drag: nudge the tool; arrow keys: a 15 N "
+             "nudge; Esc: stop")
 _PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed")
 
 _PROBE = "import sys, glfw\nok = glfw.init()\nglfw.terminate()\nsys.exit(0 if ok else 1)\n"
 
 
+CONTROLS = """controls in the window:
+  double-click any link, then Ctrl+right-drag   nudge the tool (in the path plane)
+  arrow keys                                    a 15 N, 0.3 s nudge in that direction
+  Home                                          back to the --camera view
+  Escape, or close the window                   stop (the run folder is written)
+see docs/live.md"""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = CONTROLS
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.add_argument("script", type=Path, nargs="?", default=None,
                         help="impulse script (YAML) whose start, impulses and seed to use")
     parser.add_argument("--shape", default="rectangle", help="start family (no script)")
@@ -207,8 +218,10 @@ class ViewerForce:
         if not translating:
             self.anchor = None
         elif self.mode == "handle":
-            if self.anchor is None:
-                self.anchor = np.array(perturb.refselpos, dtype=float)
+            if self.anchor is None:  # the grabbed point, not the mouse: a quick drag may
+                # already have moved the mouse point by the first frame that sees it
+                self.anchor = self.d.xpos[sel] + self.d.xmat[sel].reshape(3, 3) @ np.array(
+                    perturb.localpos, dtype=float)
             external[:3] = self.stiffness * (perturb.refselpos - self.anchor)
         else:
             spring = self.m.vis.map.stiffness * max(float(perturb.localmass), 1e-9)
@@ -233,9 +246,11 @@ class ViewerForce:
 
 class KeyNudges:
     """Arrow keys as nudges: each press starts a KEY_FORCE, KEY_DURATION half-sine at the tool
-    in its direction (path coordinates: right, left, up, down), added to the drag's force.
+    in its direction (path coordinates: right, left, up, down), on top of the drag's force.
 
-    `press` may be called from the viewer's UI thread; `force` from the simulation loop."""
+    `press` may be called from the viewer's UI thread; `force` is the physics agent's
+    `person` hook, called every physics step, so the half-sine is the same at any frame
+    rate."""
 
     def __init__(self) -> None:
         self._queue: list[tuple[float, float]] = []  # directions pressed, not yet started
@@ -253,10 +268,14 @@ class KeyNudges:
 
     def force(self, t: float) -> tuple[float, float]:
         """[N] the keys' force at simulated time t, path coordinates (fx, fz)."""
-        with self._lock:
-            self.active.extend((t, d) for d in self._queue)
-            self._queue.clear()
-        self.active = [(t0, d) for t0, d in self.active if t - t0 <= KEY_DURATION]
+        if not (self._queue or self.active):  # the usual case, at 1 kHz: nothing to do
+            return 0.0, 0.0
+        if self._queue:
+            with self._lock:
+                self.active.extend((t, d) for d in self._queue)
+                self._queue.clear()
+        if any(t - t0 > KEY_DURATION for t0, _ in self.active):
+            self.active = [(t0, d) for t0, d in self.active if t - t0 <= KEY_DURATION]
         fx = fz = 0.0
         for t0, (dx, dz) in self.active:
             scale = KEY_FORCE * math.sin(math.pi * min(max((t - t0) / KEY_DURATION, 0.0), 1.0))
@@ -313,23 +332,87 @@ def _limit(args: argparse.Namespace, script) -> float | None:
     return script.duration
 
 
+class _StateGuard:
+    """Undoes MuJoCo's own resets: Backspace in the viewer rewinds the simulation's data to
+    the model's zero pose, which the network would read as the arm leaping across the room.
+    The state is kept after every step of the loop and put back if the viewer changed it."""
+
+    def __init__(self, m, d, report=print) -> None:
+        import mujoco
+
+        self.m, self.d, self.report = m, d, report
+        self.spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self.state = np.empty(mujoco.mj_stateSize(m, self.spec))
+        self.time = float(d.time)
+        self._told = False
+        self.keep()
+
+    def keep(self) -> None:
+        import mujoco
+
+        mujoco.mj_getState(self.m, self.d, self.state, self.spec)
+        self.time = float(self.d.time)
+
+    def check(self) -> bool:
+        """Put the kept state back if something else changed it; True if it did."""
+        import mujoco
+
+        if self.d.time == self.time:
+            return False
+        mujoco.mj_setState(self.m, self.d, self.state, self.spec)
+        mujoco.mj_forward(self.m, self.d)
+        if not self._told:
+            self._told = True
+            self.report("live: the viewer's reset (Backspace) is undone: the network's arm "
+                        "cannot jump. Press Escape to end the session.")
+        return True
+
+
+class _Pace:
+    """Says once when the session runs well below real time (slow rendering, a busy
+    machine): then every nudge lasts longer in wall time than it says."""
+
+    WINDOW = 5.0  # [s] of wall time per measurement
+
+    def __init__(self, report=print) -> None:
+        self.report = report
+        self.start = (time.perf_counter(), 0.0)
+        self.told = False
+
+    def tick(self, sim_t: float) -> None:
+        wall, sim0 = self.start
+        now = time.perf_counter()
+        if self.told or now - wall < self.WINDOW:
+            return
+        share = (sim_t - sim0) / (now - wall)
+        if share < 0.8:
+            self.told = True
+            self.report(f"live: the simulation runs at {share * 100:.0f} % of real time "
+                        "here: the viewer draws too slowly (software OpenGL, or a busy "
+                        "machine). Everything still happens, more slowly.")
+        self.start = (now, sim_t)
+
+
 def _session(args, script, network, backend, log, recorder) -> int:
     import mujoco.viewer
 
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.live_scene import LiveScene, set_camera
-    from nudge.sim.model import PATH_X_AXIS, PATH_Z_AXIS
 
     drag = ViewerForce(backend, stiffness=args.drag_stiffness, mode=args.drag)
     keys = KeyNudges()
-    escape = threading.Event()
+    escape, recenter = threading.Event(), threading.Event()
 
     def on_key(key: int) -> None:  # on the viewer's UI thread
         if key == KEY_ESCAPE:
             escape.set()
+        elif key == KEY_HOME:
+            recenter.set()
         else:
             keys.press(key)
 
+    physics = backend.physics
+    physics.person = keys.force  # every physics step: the same nudge at any frame rate
     live = LiveScene(network, backend, log, title=script.source, help_text=HELP_LINE)
     limit = _limit(args, script)
     before = set(threading.enumerate())
@@ -345,8 +428,8 @@ def _session(args, script, network, backend, log, recorder) -> int:
     shape = network.value("shape")
     until = f"for {limit:g} s" if limit is not None else "until you close the window"
     print(f"live: {shape}, period {network.carttraj.traj.period:g} s, {until}. "
-          f"{HELP_LINE}.", flush=True)
-    physics = backend.physics
+          f"{HELP_LINE}; Home: back to the {args.camera} view.", flush=True)
+    guard, pace = _StateGuard(backend.m, backend.d), _Pace()
     sim_t, wall0 = 0.0, time.perf_counter()
     stopped = None
     reason = "closed"
@@ -360,25 +443,29 @@ def _session(args, script, network, backend, log, recorder) -> int:
                     reason = "duration"
                     break
                 target = time.perf_counter() - wall0
-                if target - sim_t > MAX_LAG:  # fell behind (window dragged, slow machine)
+                if target - sim_t > MAX_LAG:  # fell behind: go on from here, not catch up
                     wall0 += target - sim_t - MAX_LAG
                     target = sim_t + MAX_LAG
                 if limit is not None:
                     target = min(target, limit)
+                guard.check()
                 network.run_until(target)
+                guard.keep()
                 sim_t = target
+                pace.tick(sim_t)
                 live.update(sim_t, applying=physics.external[:3].copy())
                 with viewer.lock():
                     viewer.user_scn.ngeom = 0
                     live.draw(viewer.user_scn)
-                    if frames < CAMERA_FRAMES:  # the viewer sets its own camera at first
-                        set_camera(viewer.cam, args.camera, backend.m)
+                    if frames < CAMERA_FRAMES or recenter.is_set():
+                        set_camera(viewer.cam, args.camera, backend.m)  # the viewer sets
+                        recenter.clear()  # its own camera while it starts
                 viewer.set_texts(live.overlay())  # takes the viewer's lock itself
                 viewer.sync()
                 frames += 1
-                drag.take(viewer.perturb)
-                kx, kz = keys.force(sim_t)
-                physics.external[:3] += kx * PATH_X_AXIS + kz * PATH_Z_AXIS
+                guard.check()
+                with viewer.lock():
+                    drag.take(viewer.perturb)
                 pause = wall0 + sim_t + FRAME - time.perf_counter()
                 if pause > 0:
                     time.sleep(pause)
@@ -394,8 +481,9 @@ def _session(args, script, network, backend, log, recorder) -> int:
     final = network.carttraj.traj
     log("end", {"t": sim_t, "shape": final.family, "reason": reason,
                 "params": {k: round(v, 6) for k, v in final.params.items()}})
-    print(f"stopped at {sim_t:.2f} s ({reason}): {final.family}, "
-          f"{len(log.of_kind('impulse'))} impulses detected", flush=True)
+    count = len(log.of_kind("impulse"))
+    print(f"stopped at {sim_t:.2f} s ({reason}): {final.family}, {count} "
+          f"impulse{'s' if count != 1 else ''} detected", flush=True)
     if args.out is not None:
         return max(_write(args, log, recorder), 1 if stopped is not None else 0)
     return 1 if stopped is not None else 0

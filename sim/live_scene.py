@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -33,8 +34,9 @@ APPLIED_RGBA = (1.00, 0.90, 0.00, 1.0)
 
 PATH_POINTS = 160  # segments drawn per lap
 LINE_WIDTH = 0.0035  # [m] radius of the path's capsules
-TRAIL_WIDTH = 0.0012  # [m] radius of the trail's: a thin line over the path
+TRAIL_WIDTH = 0.002  # [m] radius of the trail's: a thinner line over the path
 TRAIL_LIFT = 0.008  # [m] the trail is drawn this far in front of the plane (to the operator)
+APPLIED_LIFT = 0.03  # [m] and the applied force's arrow this far: in front of the tool
 ARROW_WIDTH = 0.008  # [m] shaft radius of the force arrows
 FORCE_SCALE = 0.01  # [m/N] arrow length per newton: 15 N draws 15 cm
 IMPULSE_SECONDS = 4.0  # [s] how long a detected impulse's arrow stays
@@ -78,6 +80,7 @@ class LiveScene:
         self.trail = _Trail(deque())
         self.t = 0.0
         self.applying = np.zeros(3)  # [N] world force on the tool besides the script's
+        self._drawn_laps: dict[int, tuple[object, np.ndarray]] = {}  # id -> (lap, points)
 
     # --- state -----------------------------------------------------------------------
     def update(self, t: float, applying: np.ndarray | None = None) -> None:
@@ -100,29 +103,37 @@ class LiveScene:
     # --- geometry --------------------------------------------------------------------
     def draw(self, scene: mujoco.MjvScene) -> None:
         """Append this frame's geoms to `scene` (as many as it has room for)."""
+        # Arrows first: if the scene is ever full, the path's many segments go, not they.
+        for event in self.recent_impulses():
+            point = path_to_world(np.array(event["point"]))
+            fx, fz = event["force"]
+            _arrow(scene, point, fx * PATH_X_AXIS + fz * PATH_Z_AXIS, IMPULSE_RGBA,
+                   f"f{event['index']}")
+        force = self.applied_world()
+        if np.linalg.norm(force) >= APPLIED_SHOWN:  # in front of the tool, not inside it
+            tip = self.backend.d.site_xpos[self.site] + APPLIED_LIFT * PATH_NORMAL
+            _arrow(scene, tip, force, APPLIED_RGBA, f"{np.linalg.norm(force):.0f} N")
         traj = self.network.carttraj.traj
         leaving = traj.leaving(self.t)
         if leaving is not None:
             lap, progress = leaving
             rgba = (*LEAVING_RGBA[:3], max(0.15, 1.0 - progress))
-            _polyline(scene, path_to_world(_lap_points(lap)), rgba, LINE_WIDTH, closed=True)
-        _polyline(scene, path_to_world(_lap_points(traj.lap)), PATH_RGBA, LINE_WIDTH,
-                  closed=True)
+            _polyline(scene, self._points(lap), rgba, LINE_WIDTH, closed=True)
+        _polyline(scene, self._points(traj.lap), PATH_RGBA, LINE_WIDTH, closed=True)
         trail = [p for _, p in self.trail.points]
         if len(trail) > 1:
             step = max(1, len(trail) // 400)
             lifted = np.array(trail[::step]) + TRAIL_LIFT * PATH_NORMAL
             _polyline(scene, lifted, TRAIL_RGBA, TRAIL_WIDTH)
-        for event in self.recent_impulses():
-            point = path_to_world(np.array(event["point"]))
-            fx, fz = event["force"]
-            force = fx * PATH_X_AXIS + fz * PATH_Z_AXIS
-            _arrow(scene, point, force, IMPULSE_RGBA,
-                   f"f{event['index']} {math.hypot(fx, fz):.0f} N")
-        force = self.applied_world()
-        if np.linalg.norm(force) >= APPLIED_SHOWN:
-            tip = self.backend.d.site_xpos[self.site]
-            _arrow(scene, tip, force, APPLIED_RGBA, f"{np.linalg.norm(force):.0f} N")
+
+    def _points(self, lap) -> np.ndarray:
+        """A lap's path in world [m], sampled once per lap object (laps never change)."""
+        cached = self._drawn_laps.get(id(lap))
+        if cached is None or cached[0] is not lap:
+            if len(self._drawn_laps) > 8:
+                self._drawn_laps.clear()
+            cached = self._drawn_laps[id(lap)] = (lap, path_to_world(_lap_points(lap)))
+        return cached[1]
 
     # --- text ------------------------------------------------------------------------
     def overlay(self) -> Overlay:
@@ -133,19 +144,26 @@ class LiveScene:
         token = net.value(keys.TOKEN)
         params = "  ".join(f"{name} {traj.params[name] * 100:.1f} cm" for name in traj.uses)
         left = ["session", "time", "shape", "size", "token", "runner-up"]
-        right = [self.title, f"{self.t:.1f} s", traj.family + (
+        right = [Path(self.title).name, f"{self.t:.1f} s", traj.family + (
             "  (changing)" if traj.in_transition(self.t) else ""), params or "-",
             token or "-",
             f"{runner.agent} {runner.confidence:.2f}" if runner is not None else "-"]
         names = sorted(net.agents)
         bars = []
-        for name in names:
+        for name in names:  # signed agents' confidences run from -1 to 1: the bar is |c|
             c = net.value(keys.confidence(name)) or 0.0
-            filled = round(BAR * min(max(c, 0.0), 1.0))
-            bars.append(f"{'#' * filled}{'.' * (BAR - filled)} {c:4.2f}")
+            filled = round(BAR * min(abs(c), 1.0))
+            bars.append(f"{'#' * filled}{'.' * (BAR - filled)} {c:+5.2f}")
         fx, fz = self.applied_world() @ PATH_X_AXIS, self.applied_world() @ PATH_Z_AXIS
         impulses = self.events.of_kind("impulse")
-        bottom = [f"force on the tool ({fx:+5.1f}, {fz:+5.1f}) N", f"{len(impulses)} impulses"]
+        if impulses:
+            last = impulses[-1]
+            count = (f"{len(impulses)} impulse{'s' if len(impulses) > 1 else ''}, the last "
+                     f"f{last['index']}: {math.hypot(*last['force']):.1f} N at "
+                     f"{last['t']:.1f} s")
+        else:
+            count = "no impulse yet"
+        bottom = [f"force on the tool ({fx:+5.1f}, {fz:+5.1f}) N", count]
         if self.help_text:
             bottom.append(self.help_text)
         font = int(mujoco.mjtFont.mjFONT_NORMAL)

@@ -36,6 +36,7 @@ its output at construction, so the first physics step already has a proper torqu
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -177,6 +178,9 @@ class PhysicsAgent:
         self.wrench = np.zeros(2)  # [N] last published wrench (estimate + noise)
         self.external = np.zeros(6)  # [N, N m] extra force/torque on the tool (the viewer's)
         self.external_enabled = False  # set by whoever writes `external` (nudge live)
+        # A person's in-plane force (fx, fz) [N] as a function of time, added to the
+        # script's every step (nudge live's arrow keys); None: nobody.
+        self.person: Callable[[float], tuple[float, float]] | None = None
         self._twist = np.zeros(6)
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
@@ -221,6 +225,10 @@ class PhysicsAgent:
         torque = self.client.get(ARM_TORQUE)
         d.ctrl[:] = 0.0 if torque is None else torque
         applied = self.operator.force(self.time, self.position, self.velocity)
+        if self.person is not None:
+            px, pz = self.person(self.time)
+            if px or pz:
+                applied = applied + (px, pz)
         self.applied = applied
         pushed = bool(applied[0] or applied[1]) or (self.external_enabled
                                                     and bool(self.external.any()))

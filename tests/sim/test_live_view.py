@@ -137,21 +137,26 @@ def test_the_overlay_shows_the_state_as_text(view):
 
 
 def drag_session(offset: np.ndarray, *, seconds: float = 0.3):
-    """A rectangle run in which the tool is dragged by `offset` [m, world] for `seconds`."""
+    """A rectangle run in which the tool is dragged by `offset` [m, world] for `seconds`:
+    a quick drag, whose mouse point is already `offset` away from the grabbed point on the
+    first frame that sees it."""
     network, backend, events, _ = session("start: {shape: rectangle}\nduration: 20\n")
     told = []
     drag = ViewerForce(backend, report=told.append)
     tool = body_id(backend.m, TOOL_BODY)
     perturb = mujoco.MjvPerturb()
+    perturb.localpos[:] = [0.0, 0.0, 0.05]  # grabbed 5 cm down the tool
+    grabbed = None
     t = 0.0
     while t < 3.0:
         dragging = 1.0 <= t < 1.0 + seconds
         perturb.select = tool if dragging else 0
         perturb.active = int(mujoco.mjtPertBit.mjPERT_TRANSLATE) if dragging else 0
-        if dragging and drag.anchor is None:
-            perturb.refselpos[:] = backend.d.xpos[tool]
-            drag.take(perturb)  # the drag starts here
-        perturb.refselpos[:] = (drag.anchor if drag.anchor is not None else 0.0) + offset
+        if dragging and grabbed is None:
+            rot = backend.d.xmat[tool].reshape(3, 3)
+            grabbed = backend.d.xpos[tool] + rot @ perturb.localpos
+        if dragging:
+            perturb.refselpos[:] = grabbed + offset
         drag.take(perturb)
         if dragging:
             assert abs(backend.physics.external[:3] @ PATH_NORMAL) < 1e-12
@@ -185,20 +190,17 @@ def test_the_default_drag_scale_is_gentle():
 def test_an_arrow_key_is_a_nudge_in_its_direction(key, sign):
     network, backend, events, _ = session("start: {shape: rectangle}\nduration: 20\n")
     nudges = KeyNudges()
-    backend.physics.external_enabled = True
+    backend.physics.person = nudges.force  # as nudge live wires it: every physics step
     assert not nudges.press(KEY_ESCAPE)  # not an arrow key
-    t = 0.0
-    while t < 3.0:
-        if abs(t - 1.0) < 1e-9 or (t < 1.0 <= t + 1 / 60):
-            assert nudges.press(key)
-        fx, fz = nudges.force(t)
-        backend.physics.external[:3] = fx * PATH_X_AXIS + fz * PATH_Z_AXIS
-        t += 1 / 60
-        network.run_until(t)
+    network.run_until(1.0)
+    assert nudges.press(key)
+    network.run_until(3.0)
     impulses = events.of_kind("impulse")
     assert len(impulses) == 1
     fx, fz = impulses[0]["force"]
-    assert abs(fx) < 0.5 and sign * fz > 5.0
+    # a 15 N half-sine, its mean over the window the detector keeps (above 3 N / 1.5 N)
+    assert abs(fx) < 0.5 and 9.5 < sign * fz < 11.5
+    assert 0.25 < impulses[0]["duration"] < 0.3
 
 
 def test_a_sessions_end_follows_the_script_unless_told_otherwise():
@@ -222,3 +224,103 @@ def test_the_command_knows_every_camera():
     assert camera.azimuth == 180.0  # from the operator's side: path x to the right
     with pytest.raises(KeyError, match="valid: task"):
         set_camera(camera, "nowhere", m)
+
+
+class StandInViewer:
+    """What `nudge live` uses of `mujoco.viewer.launch_passive`'s handle, without a window:
+    a stand-in for MuJoCo's viewer (not for any code of ours). `on_sync(n, viewer)` plays
+    the person at the n-th sync."""
+
+    def __init__(self, m, d, key_callback, on_sync) -> None:
+        import threading
+
+        self.m, self.d, self.key_callback, self.on_sync = m, d, key_callback, on_sync
+        self.perturb, self.cam = mujoco.MjvPerturb(), mujoco.MjvCamera()
+        self.user_scn = mujoco.MjvScene(m, maxgeom=10000)
+        self.texts, self.syncs, self.running = [], 0, True
+        self._lock = threading.Lock()
+        self.lock = lambda: self._lock  # a context manager, as the viewer's is
+
+    def is_running(self) -> bool:
+        return self.running
+
+    def set_texts(self, texts) -> None:
+        with self._lock:
+            self.texts = list(texts)
+
+    def sync(self) -> None:
+        self.syncs += 1
+        self.on_sync(self.syncs, self)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.running = False
+
+
+def live_args(tmp_path, **given) -> argparse.Namespace:
+    base = {"duration": None, "forever": False, "script": Path("pull.yaml"), "camera": "task",
+            "drag_stiffness": 200.0, "drag": "handle", "out": tmp_path / "run",
+            "no_plot": False}
+    return argparse.Namespace(**{**base, **given})
+
+
+def run_live(monkeypatch, tmp_path, text: str, on_sync, **given):
+    import mujoco.viewer
+
+    from nudge.live_cmd import _session
+
+    made = {}
+
+    def launch_passive(m, d, *, key_callback=None, **_):
+        made["viewer"] = StandInViewer(m, d, key_callback, on_sync)
+        return made["viewer"]
+
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", launch_passive)
+    script = parse_script(text, name="pull.yaml")
+    network, backend, log, recorder = build(script, base=Path("."), seed=1, rules=None,
+                                            noise=0.0)
+    code = _session(live_args(tmp_path, **given), script, network, backend, log, recorder)
+    return code, made["viewer"], log, backend
+
+
+def test_a_live_session_draws_its_scene_and_ends_with_its_script(monkeypatch, tmp_path):
+    code, viewer, log, _ = run_live(monkeypatch, tmp_path, PULL.replace("duration: 20",
+                                                                        "duration: 1"),
+                                    lambda n, v: None)
+    assert code == 0
+    assert log.of_kind("end")[-1]["reason"] == "duration"
+    assert viewer.user_scn.ngeom > live_scene.PATH_POINTS  # the path and the trail
+    assert any("pull.yaml" in right for _, _, _, right in viewer.texts)
+    assert viewer.cam.azimuth == live_scene.CAMERAS["task"][2]
+    assert (tmp_path / "run" / "figure.png").stat().st_size > 10_000
+    assert (tmp_path / "run" / "events.jsonl").read_text().count('"reason": "duration"') == 1
+
+
+def test_escape_ends_a_session_that_would_go_on(monkeypatch, tmp_path):
+    def press_escape(n, viewer):
+        if n == 5:
+            viewer.key_callback(KEY_ESCAPE)
+
+    code, viewer, log, _ = run_live(monkeypatch, tmp_path, PULL, press_escape, forever=True,
+                                    no_plot=True)
+    assert code == 0 and viewer.syncs == 5
+    assert log.of_kind("end")[-1]["reason"] == "escape"
+
+
+def test_the_viewers_reset_is_undone(monkeypatch, tmp_path, capsys):
+    """Backspace in MuJoCo's viewer rewinds the data to the model's zero pose; the arm must
+    go on from where it was."""
+    def reset_then_stop(n, viewer):
+        if n == 20:
+            mujoco.mj_resetData(viewer.m, viewer.d)
+        if n == 40:
+            viewer.key_callback(KEY_ESCAPE)
+
+    code, _, log, backend = run_live(monkeypatch, tmp_path, PULL, reset_then_stop,
+                                     forever=True, no_plot=True)
+    assert code == 0
+    assert "reset (Backspace) is undone" in capsys.readouterr().out
+    assert abs(backend.d.time - backend.physics.time) < 1e-9
+    assert np.linalg.norm(backend.position - backend.reference) < 1e-3
