@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+from nudge.arguments import seed
+
 HELP = "measure how well rules read operators: nudge bench perception"
 DEFAULT_TRIALS = 16  # performances of each gesture per split
 DEFAULT_LAPS = 1000  # laps of each disturbance protocol per split
@@ -37,7 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         " 0 leaves them out)")
     p.add_argument("--gesture", action="append", default=None, metavar="NAME",
                    help="only this gesture (repeatable; a substring of its name)")
-    p.add_argument("--seed", type=int, default=0, help="the operator population's seed")
+    p.add_argument("--seed", type=seed, default=0, help="the operator population's seed")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: the machine's cores)")
     p.add_argument("--without", action="append", default=[], metavar="AGENT",

@@ -42,6 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
+from nudge.arguments import seed
+
 CAMERA_NAMES = ("task", "side", "top", "stock")  # kept equal to nudge.sim.live_scene.CAMERAS
 
 HELP = "run the MuJoCo robot live in MuJoCo's viewer and nudge its tool with the mouse"
@@ -85,7 +87,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--period", type=float, default=8.0, help="[s] per lap (no script)")
     parser.add_argument("--noise", type=float, default=None,
                         help="[N] wrench noise std (default: the script's, else 0)")
-    parser.add_argument("--seed", type=int, default=None, help="overrides the script's seed")
+    parser.add_argument("--seed", type=seed, default=None, help="overrides the script's seed")
     parser.add_argument("--rules", type=Path, default=None,
                         help="folder of rule files (default: the script's, else the shipped)")
     parser.add_argument("--duration", type=float, default=None,
@@ -106,6 +108,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder for events.jsonl, trace.csv and figure.png when the "
                              "session ends")
     parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
+    parser.add_argument("--force", action="store_true",
+                        help="write into --out even if it holds another script's run or "
+                             "other files")
 
 
 def display_problem() -> str | None:
@@ -296,6 +301,14 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as error:
         print(f"nudge live: {error}", file=sys.stderr)
         return 1
+    if args.out is not None:  # before the session, not after it
+        from nudge.sim.run_output import OutputError, check_output
+
+        try:
+            check_output(args.out, script=script.source, force=args.force)
+        except OutputError as error:
+            print(f"nudge live: {error}", file=sys.stderr)
+            return 2
     problem = display_problem()
     if problem is not None:
         print(f"nudge live: {problem}. The live viewer needs a desktop session; use "

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from nudge.arguments import seed
 from nudge.dsl import NudgeError
 
 HELP = "replay an impulse script on a simulated robot and record the run"
@@ -17,15 +18,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the plant: the script's choice, else the default")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder for events.jsonl, trace.csv and figure.png")
-    parser.add_argument("--seed", type=int, default=None, help="overrides the script's seed")
+    parser.add_argument("--seed", type=seed, default=None, help="overrides the script's seed")
     parser.add_argument("--rules", type=Path, default=None,
                         help="folder of rule files (default: the script's, else the shipped)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
+    parser.add_argument("--force", action="store_true",
+                        help="write into --out even if it holds another script's run or "
+                             "other files")
 
 
 def run(args: argparse.Namespace) -> int:
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.replay import run_script
+    from nudge.sim.run_output import OutputError, check_output
     from nudge.sim.script import ScriptError, load_script
 
     if not args.script.is_file():
@@ -36,6 +41,12 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 1
+    if args.out is not None:  # now, not after the whole simulation
+        try:
+            check_output(args.out, script=script.source, force=args.force)
+        except OutputError as error:
+            print(f"nudge sim: {error}", file=sys.stderr)
+            return 2
     try:
         result = run_script(script, base=args.script.parent, backend=args.backend,
                             seed=args.seed, rules=args.rules)

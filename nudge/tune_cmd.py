@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+from nudge.arguments import seed
+
 HELP = "fit the numbers a rule set marks 'tune [low, high]' to simulated operators"
 DEFAULT_TRIALS = 180  # about 50 minutes on 2 cores for the paper rules (docs/tuning.md)
 DEFAULT_PER_GESTURE = 3
@@ -46,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ray", default=None, metavar="ADDRESS",
                         help="run on a Ray cluster at ADDRESS ('auto': the one this machine "
                              "belongs to, else a local one); needs the 'ray' extra")
-    parser.add_argument("--seed", type=int, default=0,
+    parser.add_argument("--seed", type=seed, default=0,
                         help="seeds both the operators and the search")
     parser.add_argument("--per-gesture", type=int, default=DEFAULT_PER_GESTURE,
                         help="train performances of each gesture per trial "

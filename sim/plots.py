@@ -43,6 +43,7 @@ from .runfolder import (
     AGENT_KINDS,
     CONFIDENCE_PREFIX,
     EVENTS_FILE,
+    FIGURE_FILE,
     TRACE_FILE,
     Impulse,
     ParamChange,
@@ -72,7 +73,6 @@ __all__ = [
     "read_trace",
 ]
 
-FIGURE_FILE = "figure.png"
 
 FIG_WIDTH = 12.0  # [in]
 FIG_HEIGHT = 10.0  # [in] with one row of spatial panels

@@ -12,6 +12,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .run_output import EVENTS, TRACE, start_run_folder, write_file
+
 # The fixed columns; the trajectory's parameters and every agent's confidence follow.
 TRACE_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz", "shape")
 
@@ -64,6 +66,8 @@ def _cell(value) -> str:
 
 
 def write_run(out_dir: Path, events: EventLog, trace: TraceRecorder) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "events.jsonl").write_text(events.dumps(), encoding="utf-8")
-    (out_dir / "trace.csv").write_text(trace.dumps(), encoding="utf-8")
+    """The run's two files, each renamed into place whole; an older figure is removed
+    (the caller draws the new one)."""
+    start_run_folder(out_dir)
+    write_file(out_dir / EVENTS, events.dumps())
+    write_file(out_dir / TRACE, trace.dumps())

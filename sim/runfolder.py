@@ -25,6 +25,7 @@ __all__ = [
 
 EVENTS_FILE = "events.jsonl"
 TRACE_FILE = "trace.csv"
+FIGURE_FILE = "figure.png"  # drawn by nudge.sim.plots
 
 REQUIRED_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz")
 TEXT_COLUMNS = frozenset({"shape"})  # every other named column of the spec is numeric

@@ -8,8 +8,10 @@ traceback.
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import yaml
 from pydantic import (
@@ -24,6 +26,13 @@ from pydantic import (
 
 class ScriptError(ValueError):
     """An impulse script that cannot be used; the message lists each problem by field."""
+
+
+# Every number in a script: a real, finite number. Not a boolean (YAML's `true` would be 1),
+# not a string, not .inf or .nan (they would run, and put NaN into the log).
+Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Count = Annotated[int, Field(strict=True)]
+TIMESTEP = 0.001  # [s] the plants' step: an impulse shorter than this could fall between
 
 
 class _Strict(BaseModel):
@@ -41,8 +50,10 @@ class Start(BaseModel):
     @model_validator(mode="after")
     def _numbers(self) -> Start:
         for name, value in (self.model_extra or {}).items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-                raise ValueError(f"'{name}' must be a positive number [m], got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0 \
+                    or not math.isfinite(value):
+                raise ValueError(f"'{name}' must be a positive, finite number [m], "
+                                 f"got {value!r}")
         return self
 
     @property
@@ -53,14 +64,14 @@ class Start(BaseModel):
 class Impulse(_Strict):
     """One nudge: a force in the path plane for `duration`, at `at` or near a point."""
 
-    force: tuple[float, float] = Field(description="[N] (fx, fz): x to the right, z up")
-    duration: float = Field(0.3, gt=0, le=5.0, description="[s]")
+    force: tuple[Real, Real] = Field(description="[N] (fx, fz): x to the right, z up")
+    duration: Real = Field(0.3, ge=TIMESTEP, le=5.0, description="[s]")
     profile: Literal["half_sine", "square", "triangle", "ramp"] = "half_sine"
-    at: float | None = Field(None, ge=0, description="[s] start time")
-    near: tuple[float, float] | None = Field(
+    at: Real | None = Field(None, ge=0, description="[s] start time")
+    near: tuple[Real, Real] | None = Field(
         None, description="[m] path point: fire as the end effector passes closest to it")
-    after: float | None = Field(None, ge=0, description="[s] with `near`: first pass after")
-    within: float = Field(0.02, gt=0, description="[m] with `near`: how close a pass counts")
+    after: Real | None = Field(None, ge=0, description="[s] with `near`: first pass after")
+    within: Real = Field(0.02, gt=0, description="[m] with `near`: how close a pass counts")
     label: str | None = None
 
     @model_validator(mode="after")
@@ -75,7 +86,7 @@ class Impulse(_Strict):
 class Directive(_Strict):
     """Reconfigure the network while it runs (the paper's Onika)."""
 
-    at: float = Field(ge=0, description="[s]")
+    at: Real = Field(ge=0, description="[s]")
     remove: str | None = Field(None, description="name of a running agent to stop")
     add: str | None = Field(None, description="rule file whose agents to add or replace")
 
@@ -88,19 +99,34 @@ class Directive(_Strict):
 
 class Script(_Strict):
     start: Start
-    period: float = Field(8.0, gt=0, description="[s] per lap")
-    duration: float = Field(gt=0, le=3600, description="[s] of simulated time")
-    seed: int = 0
+    period: Real = Field(8.0, gt=0, description="[s] per lap")
+    duration: Real = Field(gt=0, le=3600, description="[s] of simulated time")
+    seed: Count = Field(0, ge=0, lt=2**63, description="of the sensor noise and jitter")
     backend: Literal["kinematic", "mujoco"] | None = None
     rules: str | None = Field(None, description="folder of rule files (default: shipped)")
-    noise: float = Field(0.0, ge=0, description="[N] standard deviation of sensor noise")
+    noise: Real = Field(0.0, ge=0, description="[N] standard deviation of sensor noise")
     input: Literal["force", "trackball"] = Field(
         "force", description="nudge the tool (wrist sensor) or a trackball on the table")
-    jitter: float = Field(0.0, ge=0, lt=0.5, description="fraction of each agent period")
+    jitter: Real = Field(0.0, ge=0, lt=0.5, description="fraction of each agent period")
     impulses: tuple[Impulse, ...] = ()
     directives: tuple[Directive, ...] = ()
     description: str | None = None
     _source: str = PrivateAttr("script")  # where the script came from: a path, or a name
+
+    @model_validator(mode="after")
+    def _within_the_run(self) -> Script:
+        """Timed things that could never happen are mistakes, not silent no-ops."""
+        for k, impulse in enumerate(self.impulses):
+            for name in ("at", "after"):
+                when = getattr(impulse, name)
+                if when is not None and when >= self.duration:
+                    raise ValueError(f"impulses.{k}.{name}: {when:g} s is not before the "
+                                     f"run's end ({self.duration:g} s)")
+        for k, directive in enumerate(self.directives):
+            if directive.at >= self.duration:
+                raise ValueError(f"directives.{k}.at: {directive.at:g} s is not before the "
+                                 f"run's end ({self.duration:g} s)")
+        return self
 
     @property
     def source(self) -> str:
@@ -112,18 +138,47 @@ class Script(_Strict):
         return None if self.rules is None else (base / self.rules)
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML as people write it: `1e-3` is a number (YAML 1.1 would read it as a string),
+    and a key given twice is an error (YAML would keep the last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"'{key}' is given twice (first on line {seen[key] + 1})",
+                    key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)
+                  |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
 def _describe(error: ValidationError) -> str:
     lines = []
     for problem in error.errors():
-        where = ".".join(str(part) for part in problem["loc"]) or "script"
+        where = ".".join(str(part) for part in problem["loc"])
         message = problem["msg"].removeprefix("Value error, ")  # pydantic's, not ours
-        lines.append(f"{where}: {message}")
+        if problem["type"] in ("float_type", "int_type", "finite_number", "float_parsing",
+                               "int_parsing"):
+            message += f", got {problem['input']!r}"
+        lines.append(f"{where}: {message}" if where else message)  # ours name their field
     return "\n".join(lines)
 
 
 def parse_script(text: str, *, name: str = "script") -> Script:
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""

@@ -286,8 +286,8 @@ def run_live(monkeypatch, tmp_path, text: str, on_sync, **given):
 
 
 def test_a_live_session_draws_its_scene_and_ends_with_its_script(monkeypatch, tmp_path):
-    code, viewer, log, _ = run_live(monkeypatch, tmp_path, PULL.replace("duration: 20",
-                                                                        "duration: 1"),
+    code, viewer, log, _ = run_live(monkeypatch, tmp_path,
+                                    "start: {shape: triangle}\nduration: 1\n",
                                     lambda n, v: None)
     assert code == 0
     assert log.of_kind("end")[-1]["reason"] == "duration"
