@@ -27,16 +27,15 @@ def run(args: argparse.Namespace) -> int:
             print(f"{code}  {meaning}")
         return 0
     if not args.paths:
-        print("nudge check: give at least one rule file or folder", file=sys.stderr)
-        return 2
+        return _refuse(args, "give at least one rule file or folder")
+    from nudge.rules import rules_dir  # the shipped rules: `use` may reach them
+
     try:
-        result = check_paths(args.paths)
+        result = check_paths(args.paths, roots=[rules_dir()])
     except FileNotFoundError as error:
-        print(f"nudge check: {error}", file=sys.stderr)
-        return 2
+        return _refuse(args, str(error))
     except OSError as error:
-        print(f"nudge check: {error.filename}: {error.strerror}", file=sys.stderr)
-        return 2
+        return _refuse(args, f"{error.filename}: {error.strerror}")
     if args.format == "json":
         json.dump([d.to_json() for d in result.diagnostics], sys.stdout, indent=2)
         print()
@@ -50,3 +49,15 @@ def run(args: argparse.Namespace) -> int:
         print(summary, file=sys.stderr)
     failed = bool(result.errors) or (args.strict and bool(result.warnings))
     return 1 if failed else 0
+
+
+def _refuse(args: argparse.Namespace, message: str) -> int:
+    """Exit 2 with the message: on stderr, and with --format json also as a JSON list of
+    one diagnostic-shaped object on stdout, so that a tool reading the output gets JSON."""
+    print(f"nudge check: {message}", file=sys.stderr)
+    if args.format == "json":
+        json.dump([{"filename": None, "location": None, "end_location": None,
+                    "code": "usage", "message": message, "severity": "error"}],
+                  sys.stdout, indent=2)
+        print()
+    return 2

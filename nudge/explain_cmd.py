@@ -51,7 +51,7 @@ def _units(rules: Path | None, events: list[dict]) -> dict[str, tuple[str, float
     given = rules or (Path(start["rules"]) if start.get("rules") not in (None, "shipped")
                       else rules_dir())
     try:
-        program = check_paths([given], warnings=False).program
+        program = check_paths([given], warnings=False, roots=[rules_dir()]).program
     except FileNotFoundError:
         program = None
     if program is None:

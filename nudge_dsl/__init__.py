@@ -17,7 +17,15 @@ from pathlib import Path
 
 from .checker import check
 from .compiler import CompiledAgent, CompiledNetwork, Evaluation, OneEvaluation, compile_program
-from .diagnostics import CODES, Diagnostic, NudgeError, RuleCheckError, RuleSyntaxError, Severity
+from .diagnostics import (
+    CODES,
+    Diagnostic,
+    NudgeError,
+    RuleCheckError,
+    RuleSyntaxError,
+    Severity,
+    point_span,
+)
 from .lint import lint
 from .loader import expand, load
 from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
@@ -45,23 +53,36 @@ class CheckResult:
         return [d for d in self.diagnostics if d.severity is Severity.WARNING]
 
 
-def check_paths(paths: Iterable[str | Path], *, warnings: bool = True) -> CheckResult:
+def check_paths(paths: Iterable[str | Path], *, warnings: bool = True,
+                roots: Iterable[Path] = ()) -> CheckResult:
     """Load, check and lint; never raises for what a file contains (only for missing paths).
 
     `warnings=False` skips the linter's numeric checks, which loading for a run does not need.
+    `roots`: folders besides the given paths' own that `use` may reach into.
     """
     paths = [Path(p) for p in paths]
-    loaded = load(paths)
-    program, diagnostics = check(loaded)
-    if program is not None and warnings:
-        targets = {path.resolve() for path in expand(paths)}
-        diagnostics = sorted(diagnostics + lint(program, targets), key=Diagnostic.sort_key)
+    loaded = load(paths, roots=roots)
+    if not loaded.sources and not loaded.diagnostics:  # an empty folder: nothing at all
+        where = paths[0] if paths else Path(".")
+        return CheckResult(None, [Diagnostic(
+            "E125", "no rule files (*.nudge) here: nothing would run", point_span(where, 1, 1))],
+            loaded.sources)
+    try:
+        program, diagnostics = check(loaded)
+        if program is not None and warnings:
+            targets = {path.resolve() for path in expand(paths)}
+            diagnostics = sorted(diagnostics + lint(program, targets), key=Diagnostic.sort_key)
+    except RecursionError:  # a structure too deep for the checker's walks
+        where = loaded.files[0].path if loaded.files else paths[0]
+        return CheckResult(None, [Diagnostic(
+            "E004", "nested too deeply to check", point_span(where, 1, 1))], loaded.sources)
     return CheckResult(program, diagnostics, loaded.sources)
 
 
-def load_program(paths: Iterable[str | Path]) -> Program:
-    """A checked program, or `RuleCheckError` carrying every error (warnings are allowed)."""
-    result = check_paths(paths, warnings=False)
+def load_program(paths: Iterable[str | Path], *, roots: Iterable[Path] = ()) -> Program:
+    """A checked program, or `RuleCheckError` carrying every error (warnings are allowed).
+    `roots` as for `check_paths`."""
+    result = check_paths(paths, warnings=False, roots=roots)
     if result.program is None:
         raise RuleCheckError(result.errors, result.sources)
     return result.program

@@ -23,6 +23,8 @@ class Severity(StrEnum):
 CODES: dict[str, str] = {
     "E001": "syntax error",
     "E002": "file cannot be read or decoded",
+    "E003": "not a regular file, or too large to check",
+    "E004": "nested too deeply to check",
     "E101": "undefined name",
     "E102": "duplicate name",
     "E103": "set, hedge or value applied to the wrong feature",
@@ -49,12 +51,17 @@ CODES: dict[str, str] = {
     "E122": "a tune range that runs backwards, leaves out its own number, or reaches values "
             "the setting does not allow",
     "E123": "'tune' on a number that cannot be tuned",
+    "E124": "'use' of a file outside the folders being checked",
+    "E125": "no rule files to check: nothing would run",
     "W201": "part of a feature's domain is covered by no set",
     "W202": "rule can never fire",
     "W203": "unused set",
     "W204": "unused feature",
     "W205": "unused parameter",
 }
+
+
+WINDOW = 120  # characters of a source line shown under a diagnostic, at most
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +91,12 @@ class Diagnostic:
             width = self.span.end_column - self.span.column
         else:
             width = max(len(text.rstrip()) - start, 1)
+        if len(text) > WINDOW:  # a window of a long line around the span, not all of it
+            left = max(0, min(start - WINDOW // 4, len(text) - WINDOW))
+            shown = text[left:left + WINDOW]
+            text = ("..." if left else "") + shown + ("..." if left + WINDOW < len(text) else "")
+            start = start - left + (3 if left else 0)
+            width = max(1, min(width, WINDOW - (start - (3 if left else 0))))
         gutter = f"{self.span.line:>4} | "
         caret = " " * (len(gutter) - 2) + "| " + " " * start + "^" + "~" * (width - 1)
         return f"{head}\n{gutter}{text}\n{caret}"

@@ -9,6 +9,9 @@ the `use` statement, never exceptions.
 
 from __future__ import annotations
 
+import errno
+import os
+import stat
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,28 +48,82 @@ class Loaded:
         return seen
 
 
+MAX_BYTES = 1_000_000  # a rule file larger than this is refused, not parsed for minutes
+
+
 def expand(paths: Iterable[Path]) -> list[Path]:
-    """Files as given, folders as their `*.nudge` files (recursively, sorted)."""
+    """Files as given, folders as their `*.nudge` files (recursively, sorted, without
+    following symbolic links to folders, so a link loop cannot trap the walk)."""
     out: list[Path] = []
     for path in paths:
         if path.is_dir():
-            out.extend(sorted(path.rglob("*.nudge")))
-        elif path.exists():
+            found = []
+            for folder, subfolders, names in os.walk(path):
+                subfolders.sort()
+                found.extend(Path(folder) / n for n in names if n.endswith(".nudge"))
+            out.extend(sorted(found))
+        elif os.path.lexists(path):
             out.append(path)
         else:
             raise FileNotFoundError(f"{path}: no such file or folder")
     return out
 
 
-def load(paths: Iterable[Path]) -> Loaded:
+def _short(text: str, most: int = 100) -> str:
+    """A name as a diagnostic shows it: a long one cut in the middle."""
+    return text if len(text) <= most else f"{text[:most // 2]}...{text[-most // 2:]}"
+
+
+def roots_of(paths: Iterable[Path]) -> list[Path]:
+    """The folders the given paths name: a folder itself, a file's own folder."""
+    out = []
+    for path in paths:
+        folder = path if path.is_dir() else path.parent
+        try:
+            out.append(folder.resolve())
+        except (OSError, RuntimeError):
+            continue
+    return out
+
+
+def load(paths: Iterable[Path], *, roots: Iterable[Path] = ()) -> Loaded:
+    """Every file and what it uses. `use` may reach only into the folders the paths name
+    and `roots` (a rule file must not be a way to read any file on the machine)."""
+    paths = list(paths)
     loaded = Loaded()
     done: dict[Path, ast.RuleFile | None] = {}
+    allowed = [*roots_of(paths), *(Path(r).resolve() for r in roots)]
     for path in expand(paths):
-        _load_one(path, loaded, done, stack=[])
+        _load_one(path, loaded, done, stack=[], allowed=allowed)
     return loaded
 
 
-def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None:
+def _unreadable(path: Path) -> str | None:
+    """Why `path` is not a rule file that can be read, or None: only regular files of a
+    sane size (a FIFO would block the checker for ever, a link loop has no file)."""
+    try:
+        info = path.stat()
+    except RuntimeError:
+        return "a symbolic link loop"
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            return "a symbolic link loop"
+        return f"cannot read: {error.strerror}"
+    if not stat.S_ISREG(info.st_mode):
+        return "not a regular file (a folder, pipe or device)"
+    if info.st_size > MAX_BYTES:
+        return (f"too large to check ({info.st_size / 1e6:.1f} MB; rule files are at most "
+                f"{MAX_BYTES / 1e6:g} MB)")
+    return None
+
+
+def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
+              allowed: list[Path]) -> None:
+    problem = _unreadable(path)
+    if problem is not None:
+        loaded.diagnostics.append(Diagnostic("E003" if "cannot read" not in problem
+                                             else "E002", problem, point_span(path, 1, 1)))
+        return
     key = path.resolve()
     if key in done:
         return
@@ -95,7 +152,16 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None
     loaded.uses[key] = []
     for use in rule_file.of_type(ast.Use):
         target = path.parent / use.target
-        target_key = target.resolve()
+        try:
+            target_key = target.resolve()
+        except (OSError, RuntimeError):
+            target_key = target.absolute()
+        if not any(target_key.is_relative_to(root) for root in allowed):
+            loaded.diagnostics.append(Diagnostic(
+                "E124", f"'{_short(use.target)}' is outside the folders being checked; a rule file "
+                "may use files in its own folder tree (or the shipped rules), nothing else",
+                use.span))
+            continue
         chain = [*stack, key]
         if target_key in chain:
             cycle = " -> ".join(p.name for p in chain[chain.index(target_key):]) + (
@@ -103,12 +169,16 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path]) -> None
             )
             loaded.diagnostics.append(Diagnostic("E111", f"include cycle: {cycle}", use.span))
             continue
-        if not target.is_file():
-            loaded.diagnostics.append(
-                Diagnostic("E112", f"cannot find '{use.target}' (looked at {target})", use.span)
-            )
+        try:
+            found = target.is_file()
+        except OSError:  # a name too long for the file system, say
+            found = False
+        if not found:
+            loaded.diagnostics.append(Diagnostic(
+                "E112", f"cannot find '{_short(use.target)}' (looked at {_short(str(target))})",
+                use.span))
             continue
         loaded.uses[key].append(target_key)
-        _load_one(target, loaded, done, chain)
+        _load_one(target, loaded, done, chain, allowed=allowed)
     # After its includes, so that a definition repeated here is the one reported twice.
     loaded.files.append(rule_file)

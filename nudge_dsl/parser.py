@@ -104,10 +104,37 @@ def parse_text(text: str, path: Path) -> ast.RuleFile:
     unchanged files it uses for free."""
     try:
         tree = _parser().parse(text)
+        items = _ToAst(path).transform(tree)
     except UnexpectedInput as error:
         raise RuleSyntaxError([_describe(error, text, path)]) from None
-    items = _ToAst(path).transform(tree)
+    except RecursionError:  # hundreds of nested parentheses or a long chain of `not`
+        line, column = _deepest(text)
+        raise RuleSyntaxError([Diagnostic(
+            "E004", "nested too deeply to check: write the condition with fewer levels of "
+            "parentheses or 'not'", point_span(path, line, column))]) from None
     return ast.RuleFile(path=path, text=text, items=tuple(items))
+
+
+def _deepest(text: str) -> tuple[int, int]:
+    """(line, column), 1-based, of what nests deepest: the innermost parenthesis or the
+    start of the longest chain of `not` (comments left out); (1, 1) if neither."""
+    best, where = 0, (1, 1)
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0]
+        for chain in re.finditer(r"(?:\bnot\s+){2,}", line):
+            length = len(chain.group().split())
+            if length > best:
+                best, where = length, (number, chain.start() + 1)
+    depth = 0
+    for number, raw in enumerate(text.splitlines(), start=1):
+        for column, char in enumerate(raw.split("#", 1)[0], start=1):
+            if char == "(":
+                depth += 1
+                if depth > best:
+                    best, where = depth, (number, column)
+            elif char == ")":
+                depth -= 1
+    return where
 
 
 def _words(expected: set[str]) -> str:

@@ -115,8 +115,12 @@ class Network:
         return shell
 
     def load_agents(self, path: str | Path) -> list[AgentShell]:
-        """Add or replace every agent of a rule file (it may `use` shared definitions)."""
-        program = load_program([path])
+        """Add or replace every agent of a rule file (it may `use` shared definitions: those
+        beside it, in the running rules' folders, or the shipped rules)."""
+        from nudge.rules import rules_dir
+
+        roots = {Path(f.path).parent for f in self.program.files} | {rules_dir()}
+        program = load_program([path], roots=roots)
         compiled = compile_program(program)
         for name, feature in program.features.items():
             self.program.features.setdefault(name, feature)

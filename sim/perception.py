@@ -93,7 +93,7 @@ class Setup:
 
 @lru_cache(maxsize=8)  # a tuning study loads a new rule set every trial
 def _world(setup: Setup) -> tuple[Program, FamilyCatalog, tuple[Gesture, ...]]:
-    program = load_program([Path(setup.rules)])
+    program = load_program([Path(setup.rules)], roots=[rules_dir()])
     program = ablate(program, mechanisms=setup.mechanisms, without=setup.without)
     catalog = FamilyCatalog(program)
     return program, catalog, tuple(load_gestures(Path(setup.gestures), catalog))

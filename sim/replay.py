@@ -94,7 +94,11 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
     if program is None:
-        program = load_program([rules or script.resolve(base) or rules_dir()])
+        program = load_program([rules or script.resolve(base) or rules_dir()], roots=[rules_dir()])
+    if not program.agents:
+        raise ScriptError(f"{rules or script.resolve(base)}: the rule files declare no agents, "
+                          "so nothing would read the impulses; a rules folder needs at least "
+                          "one agent (see docs/language.md)")
     start = script.start
     catalog = FamilyCatalog(program)
     _check_start(script, catalog)

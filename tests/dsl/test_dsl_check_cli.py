@@ -74,3 +74,58 @@ def test_one_agent_file_is_checked_without_the_noise_of_its_shared_definitions(c
     # features.nudge defines sets the cross agent never reads: not the cross file's business
     assert main(["check", "--strict", str(rules_dir() / "cross.nudge")]) == 0
     assert "0 errors, 0 warnings" in capsys.readouterr().err
+
+
+def test_what_is_not_a_regular_rule_file_is_refused_not_read(capsys, tmp_path):
+    """A pipe would block the checker for ever, a link loop has no file, a huge file would
+    take minutes and gigabytes: each is E003, and the check goes on with the rest."""
+    import os
+    import shutil
+
+    folder = tmp_path / "rules"
+    shutil.copytree(rules_dir(), folder)
+    os.mkfifo(folder / "pipe.nudge")
+    (folder / "loop.nudge").symlink_to("loop.nudge")
+    (folder / "sub").mkdir()
+    (folder / "sub" / "up").symlink_to("..")  # a folder loop: the walk must not follow it
+    (folder / "huge.nudge").write_text("# " + "x" * 1_100_000 + "\n")
+    assert main(["check", str(folder)]) == 1
+    out = capsys.readouterr().out
+    for name, why in (("pipe.nudge", "not a regular file"), ("loop.nudge", "a symbolic link loop"),
+                      ("huge.nudge", "too large to check")):
+        assert f"{name}:1:1: E003 {why}" in out, out
+    assert out.count("E003") == 3 and "E1" not in out  # the shipped files still check clean
+
+
+def test_an_empty_folder_is_an_error(capsys, tmp_path):
+    (tmp_path / "empty").mkdir()
+    assert main(["check", str(tmp_path / "empty")]) == 1
+    assert "E125 no rule files (*.nudge) here" in capsys.readouterr().out
+
+
+def test_use_cannot_read_files_outside_the_checked_folders(capsys, tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("password=hunter2\n")
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "a.nudge").write_text(f'use "{secret}"\nuse "../secret.txt"\n')
+    assert main(["check", str(folder)]) == 1
+    out = capsys.readouterr().out
+    assert out.count("E124") == 2 and "hunter2" not in out
+    assert main(["check", str(tmp_path)]) == 1  # checking the parent lets it in: E001 then
+    assert "E124" not in capsys.readouterr().out
+
+
+def test_json_format_is_json_on_every_exit(capsys, tmp_path):
+    for args in (["check", "--format", "json"],
+                 ["check", "--format", "json", str(tmp_path / "missing")]):
+        assert main(args) == 2
+        payload = json.loads(capsys.readouterr().out)
+        assert payload[0]["severity"] == "error" and payload[0]["message"]
+
+
+def test_a_long_source_line_is_shown_as_a_window(capsys, tmp_path):
+    (tmp_path / "a.nudge").write_text("use " + '"' + "x" * 5000 + '.nudge"\n')
+    assert main(["check", str(tmp_path / "a.nudge")]) == 1
+    out = capsys.readouterr().out
+    assert "E112" in out and max(len(line) for line in out.splitlines()) < 400

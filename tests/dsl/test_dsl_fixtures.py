@@ -57,6 +57,8 @@ def test_fixture_reports_its_code_at_the_mark(path, target, code, line, column):
 def test_every_code_has_a_fixture():
     covered = {code for path in FIXTURES.rglob("*.nudge") for code, _, _ in marks(path)}
     covered.add("E002")  # undecodable bytes: made at test time in test_dsl_check_cli.py
+    covered.add("E003")  # a pipe, a link loop, a huge file: made at test time, the same file
+    covered.add("E125")  # an empty folder: made at test time, the same file
     assert covered >= set(CODES), sorted(set(CODES) - covered)
 
 
