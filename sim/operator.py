@@ -39,7 +39,12 @@ class _Pending:
 class ScriptedOperator:
     def __init__(self, impulses: tuple[Impulse, ...]):
         self.pending = [_Pending(i + 1, spec, spec.at) for i, spec in enumerate(impulses)]
-        self.waiting = list(self.pending)  # not yet over
+        # Timed impulses wait in start order and join `waiting` when their time comes, so a
+        # step costs the impulses under way or watching for their point, not all of them.
+        self._timed = sorted((p for p in self.pending if p.start is not None),
+                             key=lambda p: (p.start, p.number))
+        self._next_timed = 0
+        self.waiting = [p for p in self.pending if p.start is None]  # near: watching
         self.fired: list[tuple[int, float]] = []  # (impulse number, start time)
 
     def force(self, t: float, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -53,6 +58,10 @@ class ScriptedOperator:
         so the cost is that of the impulses still to come or under way."""
         fx = fz = 0.0
         done = False
+        timed = self._timed
+        while self._next_timed < len(timed) and timed[self._next_timed].start <= t:
+            self.waiting.append(timed[self._next_timed])
+            self._next_timed += 1
         for item in self.waiting:
             if item.start is None:
                 self._maybe_trigger(item, t, px, pz, vx, vz)

@@ -101,3 +101,23 @@ def test_a_run_without_a_figure_does_not_keep_an_older_ones(tmp_path, capsys):
     assert sim(tmp_path, out, "--no-plot") == 0
     assert not (out / "figure.png").exists()
     assert sorted(p.name for p in out.iterdir()) == ["events.jsonl", "trace.csv"]  # no temp
+
+
+def test_the_operator_sums_every_impulse_under_way_however_many_wait():
+    """Timed impulses join the operator's list only when their time comes: the force at
+    every step is still the sum over all of them (`applied` walks the whole script)."""
+    import numpy as np
+
+    from nudge.sim.operator import ScriptedOperator
+    from nudge.sim.script import Impulse
+
+    rng = np.random.default_rng(4)
+    impulses = tuple(Impulse(at=float(rng.uniform(0, 5)), force=(float(rng.normal()), 1.0),
+                             duration=float(rng.uniform(0.001, 0.5)),
+                             profile=str(rng.choice(["half_sine", "square", "ramp"])))
+                     for _ in range(300))
+    operator = ScriptedOperator(impulses)
+    for t in np.arange(0.0, 6.0, 0.001):
+        got = operator.force_xz(float(t), 0.0, 0.0, 0.0, 0.0)
+        assert np.allclose(got, operator.applied(float(t)), atol=1e-12), t
+    assert operator.waiting == []  # all over: nothing left to walk
