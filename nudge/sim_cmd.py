@@ -63,6 +63,9 @@ def run(args: argparse.Namespace) -> int:
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 2
+    for event in result.events.of_kind("adjusted"):  # used, but not as the script said
+        print(f"nudge sim: warning: {event['field']} {event['asked']:g} is adjusted to "
+              f"{event['used']:g}: {event['reason']}", file=sys.stderr)
     _summarise(result)
     if result.error is not None:  # a rule file stopped the run: keep what it recorded
         print(_rule_error(result.error), file=sys.stderr)

@@ -137,7 +137,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     params = {k: round(v, 6) for k, v in traj.params.items()}
     on_event("start", {
         "t": 0.0, "script": script.source, "shape": start.shape, "params": params,
-        "period": script.period,
+        "period": round(traj.period, 6),  # the lap time used (see `adjusted` below)
         "seed": seed, "backend": backend_name, "agents": agents,
         # where the rules came from, absolute, so that `nudge explain` finds them anywhere
         "rules": str(Path(rules or script.resolve(base)).resolve())
@@ -152,6 +152,11 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         "parameter_units": {p: program.parameters[p].unit for p in parameters
                             if p in program.parameters},
         **start_fields})
+    if traj.lap.slowed:  # a lap too fast for the speed limit: slowed, and said so
+        on_event("adjusted", {
+            "t": 0.0, "field": "period", "asked": script.period, "used": round(traj.period, 6),
+            "reason": f"a {script.period:g} s lap of this path would pass the "
+                      f"{traj.limits.speed:g} m/s lap speed limit"})
     return Session(script, events, network, plant, operator, recorder, traj)
 
 

@@ -99,7 +99,7 @@ class Directive(_Strict):
 
 class Script(_Strict):
     start: Start
-    period: Real = Field(8.0, gt=0, description="[s] per lap")
+    period: Real = Field(8.0, gt=0, le=3600, description="[s] per lap")
     duration: Real = Field(gt=0, le=3600, description="[s] of simulated time")
     seed: Count = Field(0, ge=0, lt=2**63, description="of the sensor noise and jitter")
     backend: Literal["kinematic", "mujoco"] | None = None

@@ -121,3 +121,17 @@ def test_the_operator_sums_every_impulse_under_way_however_many_wait():
         got = operator.force_xz(float(t), 0.0, 0.0, 0.0, 0.0)
         assert np.allclose(got, operator.applied(float(t)), atol=1e-12), t
     assert operator.waiting == []  # all over: nothing left to walk
+
+
+def test_a_period_too_fast_for_the_path_is_slowed_and_said_so(tmp_path, capsys):
+    import json
+
+    script = tmp_path / "fast.yaml"
+    script.write_text(START + "duration: 1\nperiod: 0.001\nbackend: kinematic\n")
+    assert main(["sim", str(script), "--out", str(tmp_path / "run")]) == 0
+    assert "warning: period 0.001 is adjusted to" in capsys.readouterr().err
+    events = [json.loads(line) for line in (tmp_path / "run" / "events.jsonl").open()]
+    adjusted = [e for e in events if e["kind"] == "adjusted"]
+    assert len(adjusted) == 1 and adjusted[0]["asked"] == 0.001
+    assert events[0]["period"] == adjusted[0]["used"] > 1.0  # the start says what was used
+    assert (tmp_path / "run" / "figure.png").is_file()
