@@ -47,9 +47,11 @@ def run(args: argparse.Namespace) -> int:
         except OutputError as error:
             print(f"nudge sim: {error}", file=sys.stderr)
             return 2
+    signals = _Signals()
     try:
-        result = run_script(script, base=args.script.parent, backend=args.backend,
-                            seed=args.seed, rules=args.rules)
+        with signals:
+            result = run_script(script, base=args.script.parent, backend=args.backend,
+                                seed=args.seed, rules=args.rules)
     except NudgeError as error:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
@@ -67,6 +69,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"nudge sim: warning: {event['field']} {event['asked']:g} is adjusted to "
               f"{event['used']:g}: {event['reason']}", file=sys.stderr)
     _summarise(result)
+    if result.interrupted:  # keep what was simulated: a well-formed run folder, cut short
+        end = result.events.of_kind("end")[-1]["t"]
+        print(f"nudge sim: interrupted at {end:g} s", file=sys.stderr)
+        if args.out is not None:
+            result.write(args.out)
+            print(f"wrote the run so far to {args.out / 'events.jsonl'} and "
+                  f"{args.out / 'trace.csv'}", file=sys.stderr)
+        return signals.exit_code
     if result.error is not None:  # a rule file stopped the run: keep what it recorded
         print(_rule_error(result.error), file=sys.stderr)
         if args.out is not None:
@@ -121,3 +131,26 @@ def _summarise(result) -> None:
             print(f"  {event['t']:7.2f} s  {event['kind']} {detail}")
     impulses = len(events.of_kind("impulse"))
     print(f"  {impulses} impulse{'s' * (impulses != 1)} detected")
+
+
+class _Signals:
+    """While a run goes on, SIGTERM stops it the way Ctrl+C does (the run keeps what it
+    simulated, and the command exits 128 + the signal's number)."""
+
+    def __init__(self) -> None:
+        self.exit_code = 130  # 128 + SIGINT
+
+    def __enter__(self):
+        import signal
+
+        def terminate(number, frame):
+            self.exit_code = 128 + number
+            raise KeyboardInterrupt
+
+        self._previous = signal.signal(signal.SIGTERM, terminate)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        signal.signal(signal.SIGTERM, self._previous)

@@ -55,6 +55,7 @@ class RunResult:
     network: Network
     backend: object
     error: RuleRuntimeError | None = None  # set when a rule file stopped the run early
+    interrupted: bool = False  # Ctrl+C (or SIGTERM, as the CLI maps it) stopped it early
 
     def write(self, out_dir: Path) -> None:
         write_run(out_dir, self.events, self.trace)
@@ -72,13 +73,17 @@ class Session:
     recorder: TraceRecorder
     traj: CartTraj
 
-    def finish(self, t: float) -> RunResult:
-        """Log what never happened and how it ended; the run stops at `t`."""
-        for number in self.operator.unfired():
-            self.events("impulse_not_fired", {"t": t, "number": number})
+    def finish(self, t: float, reason: str = "duration") -> RunResult:
+        """Log what never happened and how it ended; the run stops at `t` for `reason`
+        (`duration`, `interrupted`, `rule error`)."""
+        if reason == "duration":
+            for number in self.operator.unfired():
+                self.events("impulse_not_fired", {"t": t, "number": number})
         final = {k: round(v, 6) for k, v in self.traj.params.items()}
-        self.events("end", {"t": t, "shape": self.traj.family, "params": final})
-        return RunResult(self.script, self.events, self.recorder, self.network, self.backend)
+        self.events("end", {"t": t, "shape": self.traj.family, "params": final,
+                            "reason": reason})
+        return RunResult(self.script, self.events, self.recorder, self.network, self.backend,
+                         interrupted=reason == "interrupted")
 
 
 def assemble(script: Script, *, base: Path = Path("."), backend: str | None = None,
@@ -193,9 +198,11 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
     except RuleRuntimeError as error:
         t = session.network.scheduler.now
         session.events("run_stopped", {"t": t, "error": error.render()})
-        result = session.finish(t)
+        result = session.finish(t, reason="rule error")
         result.error = error
         return result
+    except KeyboardInterrupt:  # what was simulated so far is kept, and says why it ends
+        return session.finish(session.network.scheduler.now, reason="interrupted")
     return session.finish(script.duration)
 
 

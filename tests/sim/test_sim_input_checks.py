@@ -135,3 +135,33 @@ def test_a_period_too_fast_for_the_path_is_slowed_and_said_so(tmp_path, capsys):
     assert len(adjusted) == 1 and adjusted[0]["asked"] == 0.001
     assert events[0]["period"] == adjusted[0]["used"] > 1.0  # the start says what was used
     assert (tmp_path / "run" / "figure.png").is_file()
+
+
+@pytest.mark.parametrize(("signal_name", "code"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_an_interrupted_run_keeps_what_it_simulated(tmp_path, signal_name, code):
+    """Ctrl+C or SIGTERM in the middle of `nudge sim`: the run folder is written, well formed,
+    with an end event that says why, and the exit code is 128 + the signal."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "long.yaml"
+    script.write_text(START + "duration: 3600\nbackend: kinematic\n")
+    out = tmp_path / "run"
+    child = subprocess.Popen([sys.executable, "-m", "nudge.cli", "sim", str(script), "--out",
+                              str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+    time.sleep(4.0)  # started and simulating (a 3600 s run takes far longer than this)
+    os.killpg(child.pid, getattr(signal, signal_name))
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == code, err
+    assert "interrupted at" in err and "Traceback" not in err
+    events = [json.loads(line) for line in (out / "events.jsonl").open()]
+    assert events[0]["kind"] == "start"
+    assert events[-1]["kind"] == "end" and events[-1]["reason"] == "interrupted"
+    assert 0.0 < events[-1]["t"] < 3600.0
+    rows = (out / "trace.csv").read_text().splitlines()
+    assert len(rows) > 100 and not any(p.name.startswith(".") for p in out.iterdir())
