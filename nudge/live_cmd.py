@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from nudge.arguments import seed
+from nudge.run_folders import refused, write
 
 CAMERA_NAMES = ("task", "side", "top", "stock")  # kept equal to nudge.sim.live_scene.CAMERAS
 
@@ -301,14 +302,8 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as error:
         print(f"nudge live: {error}", file=sys.stderr)
         return 1
-    if args.out is not None:  # before the session, not after it
-        from nudge.sim.run_output import OutputError, check_output
-
-        try:
-            check_output(args.out, script=script.source, force=args.force)
-        except OutputError as error:
-            print(f"nudge live: {error}", file=sys.stderr)
-            return 2
+    if refused("live", args.out, script.source, force=args.force):  # before the session
+        return 2
     problem = display_problem()
     if problem is not None:
         print(f"nudge live: {problem}. The live viewer needs a desktop session; use "
@@ -498,25 +493,8 @@ def _session(args, script, network, backend, log, recorder) -> int:
     print(f"stopped at {sim_t:.2f} s ({reason}): {final.family}, {count} "
           f"impulse{'s' if count != 1 else ''} detected", flush=True)
     if args.out is not None:
-        return max(_write(args, log, recorder), 1 if stopped is not None else 0)
+        written = write("live", args.out, log, recorder, plot=not args.no_plot)
+        return max(written, 1 if stopped is not None else 0)
     return 1 if stopped is not None else 0
 
 
-def _write(args, log, recorder) -> int:
-    """The run folder, as `nudge sim` writes it: events, trace and (unless --no-plot) the
-    figure, titled with the script's name."""
-    from nudge.sim.recorder import write_run
-
-    write_run(args.out, log, recorder)
-    print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
-    if args.no_plot:
-        return 0
-    from nudge.sim.plots import draw_run
-
-    try:
-        print(f"wrote {draw_run(args.out)}")
-    except (OSError, ValueError) as error:
-        print(f"nudge live: the run is recorded, but its figure failed: {error}",
-              file=sys.stderr)
-        return 1
-    return 0

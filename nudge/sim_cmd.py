@@ -8,6 +8,7 @@ from pathlib import Path
 
 from nudge.arguments import seed
 from nudge.dsl import NudgeError
+from nudge.run_folders import refused, write
 
 HELP = "replay an impulse script on a simulated robot and record the run"
 
@@ -30,7 +31,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.replay import run_script
-    from nudge.sim.run_output import OutputError, check_output
     from nudge.sim.script import ScriptError, load_script
 
     if not args.script.is_file():
@@ -41,12 +41,8 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 1
-    if args.out is not None:  # now, not after the whole simulation
-        try:
-            check_output(args.out, script=script.source, force=args.force)
-        except OutputError as error:
-            print(f"nudge sim: {error}", file=sys.stderr)
-            return 2
+    if refused("sim", args.out, script.source, force=args.force):
+        return 2
     signals = _Signals()
     try:
         with signals:
@@ -85,17 +81,7 @@ def run(args: argparse.Namespace) -> int:
                   f"{args.out / 'trace.csv'}", file=sys.stderr)
         return 1
     if args.out is not None:
-        result.write(args.out)
-        print(f"wrote {args.out / 'events.jsonl'} and {args.out / 'trace.csv'}")
-        if not args.no_plot:
-            from nudge.sim.plots import draw_run
-
-            try:
-                print(f"wrote {draw_run(args.out)}")
-            except (OSError, ValueError) as error:
-                print(f"nudge sim: the run is recorded, but its figure failed: {error}",
-                      file=sys.stderr)
-                return 1
+        return write("sim", args.out, result.events, result.trace, plot=not args.no_plot)
     return 0
 
 
