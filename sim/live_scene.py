@@ -154,7 +154,8 @@ class LiveScene:
             c = net.value(keys.confidence(name)) or 0.0
             filled = round(BAR * min(abs(c), 1.0))
             bars.append(f"{'#' * filled}{'.' * (BAR - filled)} {c:+5.2f}")
-        fx, fz = self.applied_world() @ PATH_X_AXIS, self.applied_world() @ PATH_Z_AXIS
+        force = self.applied_world()
+        fx, fz = force @ PATH_X_AXIS, force @ PATH_Z_AXIS
         impulses = self.events.of_kind("impulse")
         if impulses:
             last = impulses[-1]

@@ -327,7 +327,8 @@ class OsPPosAgent:
         if pose is None or twist is None or slow is None:
             return
         wrench = self.client.get(keys.WRENCH)
-        self.servo.hold_integral = wrench is not None and math.hypot(*wrench) > PUSH_SENSED
+        self.servo.hold_integral = (wrench is not None  # two floats: no numpy at 1 kHz
+                                    and math.hypot(wrench[0], wrench[1]) > PUSH_SENSED)
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
