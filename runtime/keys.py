@@ -6,6 +6,8 @@ knows the names of the values it needs, not who writes them.
 
 IMPULSE = "impulse"  # the latest detected impulse (an ImpulseRecord), from preprocessing
 TOKEN = "vote.token"  # the name of the shape agent holding the arbitration token
+LEASE = "vote.lease"  # the token holder's name, rewritten every tick it runs: its write time
+# is the holder's lease, so a holder that is removed, faulted or silent loses the token
 SHAPE = "shape"  # the family the token holder votes for: what carttraj draws
 RUNNER_UP = "vote.runner_up"  # RunnerUp record: the best contender above its threshold
 RUNNER_UP_CONFIDENCE = "runner_up"  # its confidence alone, as a virtual sensor (0 when none)

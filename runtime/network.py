@@ -74,8 +74,9 @@ class Network:
             self.events(kind, fields)
 
     def _hand_token(self, shape: str) -> None:
-        setup = self.board.client("setup", writes=[keys.TOKEN, keys.SHAPE,
+        setup = self.board.client("setup", writes=[keys.TOKEN, keys.LEASE, keys.SHAPE,
                                                    keys.RUNNER_UP_CONFIDENCE])
+        self._setup = setup
         setup.set(keys.SHAPE, shape)
         setup.set(keys.RUNNER_UP_CONFIDENCE, 0.0)
         holders = [a for a in self.agents.values()
@@ -112,6 +113,8 @@ class Network:
         shell = self.add_agent(compiled)
         if old is not None:
             shell.confidence = old.confidence
+            if self.value(keys.TOKEN) == shell.name:  # renewed for it until its first tick
+                self._setup.set(keys.LEASE, shell.name)
         return shell
 
     def load_agents(self, path: str | Path) -> list[AgentShell]:

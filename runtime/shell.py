@@ -8,7 +8,9 @@ rules read, such as `confusion`), adds the weighted change, and then acts as its
 - a shape voter votes through the blackboard (paper, sections 4.1 and 4.7): above its
   threshold it posts itself as best runner-up when it beats the posted value (and keeps its
   own post fresh, so decay shows); the token holder compares the runner-up with its own
-  confidence, which never falls below its floor, and passes the token when beaten;
+  confidence, which never falls below its floor, and passes the token when beaten; it
+  renews a lease on the token every tick, and when the lease lapses (the holder was
+  removed, faulted or stopped running) the posted runner-up takes the token itself;
 - a parameter agent asks carttraj for one step when its confidence crosses the threshold,
   then starts again from zero; a signed one does the same at -threshold with a step down;
 - reflex rules ask for their change at once, bypassing the vote;
@@ -33,6 +35,9 @@ RATE_TIME_CONSTANT = 0.25  # [s] smoothing of `rate of` features
 # every voter (each at its own rate, tens of Hz) has taken it in and posted: otherwise the
 # first contender to tick could take the token before a stronger one has answered.
 ARBITRATION_SETTLE = 0.1
+# [s] how long the token stays with a holder that no longer renews its lease: several of its
+# ticks (tens of Hz), so that scheduling jitter never takes it away from a live holder.
+TOKEN_LEASE = 0.25
 
 
 class AgentShell:
@@ -131,10 +136,10 @@ class AgentShell:
 
 class ShapeVoter(AgentShell):
     def reads(self) -> list[str]:
-        return [*super().reads(), keys.TOKEN, keys.RUNNER_UP]
+        return [*super().reads(), keys.TOKEN, keys.LEASE, keys.RUNNER_UP]
 
     def writes(self) -> list[str]:
-        return [*super().writes(), keys.TOKEN, keys.SHAPE, keys.RUNNER_UP,
+        return [*super().writes(), keys.TOKEN, keys.LEASE, keys.SHAPE, keys.RUNNER_UP,
                 keys.RUNNER_UP_CONFIDENCE]
 
     @property
@@ -150,6 +155,7 @@ class ShapeVoter(AgentShell):
     def act(self, t: float) -> None:
         runner: RunnerUp | None = self.client.get(keys.RUNNER_UP)
         if self.holds_token():
+            self.client.set(keys.LEASE, self.name)
             self.confidence = max(self.confidence, self.spec.floor)
             if runner is None:
                 return
@@ -168,6 +174,9 @@ class ShapeVoter(AgentShell):
                                  holder_confidence=round(self.confidence, 6))
             return
         mine = runner is not None and runner.agent == self.name
+        if mine and self.confidence > self.spec.threshold and self._lease_lapsed(t):
+            self._take_lapsed_token(t, runner)
+            return
         if self.confidence > self.spec.threshold:
             if runner is None or mine or self.confidence > runner.confidence:
                 self.client.set(keys.RUNNER_UP, RunnerUp(self.name, self.family,
@@ -175,6 +184,38 @@ class ShapeVoter(AgentShell):
                 self.client.set(keys.RUNNER_UP_CONFIDENCE, self.confidence)
         elif mine:
             self._withdraw()
+
+    def _lease_lapsed(self, t: float) -> bool:
+        """Whether the token's holder has stopped renewing it: the newer of the token's and
+        the lease's write times (a holder just handed the token has not ticked yet) is older
+        than the lease."""
+        token, lease = self.client.entry(keys.TOKEN), self.client.entry(keys.LEASE)
+        if token is None:
+            return True
+        renewed = token.t
+        if lease is not None and lease.value == token.value:
+            renewed = max(renewed, lease.t)
+        return t - renewed > TOKEN_LEASE
+
+    def _take_lapsed_token(self, t: float, runner: RunnerUp) -> None:
+        """The normal rule with a holder that is gone: its confidence counts as nothing, so
+        the posted runner-up (this agent) wins, once every voter has answered the impulse."""
+        latest = self.client.entry(keys.IMPULSE)
+        if latest is not None and t - latest.t < ARBITRATION_SETTLE:
+            return
+        lapsed = self.client.get(keys.TOKEN)
+        shape = self.client.get(keys.SHAPE)
+        self.client.set(keys.TOKEN, self.name)
+        self.client.set(keys.LEASE, self.name)
+        self.client.set(keys.SHAPE, self.family)
+        self._withdraw()
+        self.client.emit("token", agent=self.name, lapsed=lapsed,
+                         reason="the holder's lease lapsed",
+                         confidence=round(self.confidence, 6))
+        if shape != self.family:
+            self.client.emit("shape", **{"from": shape, "to": self.family}, agent=self.name,
+                             confidence=round(runner.confidence, 6), holder_confidence=0.0)
+        self.confidence = max(self.confidence, self.spec.floor)
 
     def _withdraw(self) -> None:
         self.client.clear(keys.RUNNER_UP)
@@ -184,6 +225,8 @@ class ShapeVoter(AgentShell):
         runner = self.client.get(keys.RUNNER_UP)
         if runner is not None and runner.agent == self.name:
             self._withdraw()
+        if self.holds_token():  # the lease ends now, not a lease-time later
+            self.client.clear(keys.LEASE)
         super().retire()
 
 

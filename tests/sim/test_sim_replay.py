@@ -167,3 +167,60 @@ def test_a_trackball_gives_the_same_decisions_as_the_wrist_sensor():
     felt = [abs(row[fx]) for row in rows if row[fx] is not None]  # None: not read yet
     assert len(felt) >= len(rows) - 1
     assert max(felt) < 2.5  # sensor noise only (0.3 N), no 10 N push
+
+
+# ---- the token survives its holder ----------------------------------------------------------
+def _directive(at: float, remove: str):
+    from nudge.sim.script import Directive
+
+    return [Directive(at=at, remove=remove)]
+
+
+@pytest.mark.parametrize(("at", "holder", "change"), [
+    (0.5, "triangle", ("triangle", "rectangle")),  # before f1
+    (4.2, "triangle", ("triangle", "rectangle")),  # between f1 and f2
+    (5.05, "triangle", ("triangle", "rectangle")),  # after f2, while the vote settles
+    (20.0, "rectangle", ("rectangle", "triangle")),  # the new holder, before f3
+])
+def test_a_removed_token_holder_does_not_freeze_the_shape(at, holder, change):
+    """Figure 6 with the holder removed at several moments: the next gesture still changes
+    the shape, the runner-up taking the token when the holder's lease lapses."""
+    result = replay("figure6", directives=_directive(at, holder))
+    assert [e["remove"] for e in result.events.of_kind("reconfigure")] == [holder]
+    after = [(e["from"], e["to"]) for e in result.events.of_kind("shape") if e["t"] > at]
+    assert after[:1] == [change]
+    [taken] = result.events.of_kind("token")
+    assert taken["lapsed"] == holder and taken["agent"] == change[1]
+    assert taken["t"] > at
+    assert result.events.of_kind("end")[0]["shape"] == change[1]
+
+
+def test_a_faulted_token_holder_hands_the_token_on():
+    """An agent that raises is retired by the network; as the holder, its lease ends."""
+    script = load_script(EXAMPLES / "figure6.yaml")
+    session = assemble(script, base=EXAMPLES, backend="kinematic")
+
+    class Broken:
+        reads = session.network.agents["triangle"].compiled.reads
+
+        def evaluate_one(self, features):
+            raise RuntimeError("model corrupted")
+
+    session.network.agents["triangle"].compiled = Broken()
+    session.network.run_until(script.duration)
+    result = session.finish(script.duration)
+    assert [e["agent"] for e in result.events.of_kind("agent_fault")] == ["triangle"]
+    assert shape_changes(result)[:1] == [("triangle", "rectangle")]
+
+
+def test_a_live_holder_keeps_the_token_and_a_reloaded_one_too():
+    """The lease never lapses under a holder that runs, nor across a hot reload of it."""
+    from nudge.sim.script import Directive
+
+    plain = replay("figure6")
+    assert plain.events.of_kind("token") == []
+    reloaded = replay("figure6", directives=[
+        Directive(at=1.0, add=str(Path(__file__).resolve().parents[2] / "rules"
+                                  / "triangle.nudge"))])
+    assert reloaded.events.of_kind("token") == []
+    assert shape_changes(reloaded) == shape_changes(plain)
