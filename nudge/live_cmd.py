@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from nudge.arguments import seed
-from nudge.run_folders import refused, write
+from nudge.run_folders import Signals, refused, write
 
 CAMERA_NAMES = ("task", "side", "top", "stock")  # kept equal to nudge.sim.live_scene.CAMERAS
 
@@ -162,14 +162,15 @@ def _print_event(kind: str, event: dict) -> None:
         print(f"{t:8.2f} s  {kind} {detail}", flush=True)
 
 
-def build(script, *, base: Path, seed: int, rules: Path | None, noise: float):
-    """Network, backend, event log and trace, wired exactly as `nudge sim` wires them."""
+def build(script, *, base: Path, seed: int, rules: Path | None, noise: float,
+          out: Path | None = None):
+    """The session (network, backend, event log and trace) wired exactly as `nudge sim`
+    wires it; with `out`, streamed there as it runs."""
     from nudge.sim.replay import assemble
 
-    session = assemble(script.model_copy(update={"noise": noise}), base=base,
-                       backend="mujoco", seed=seed, rules=rules, observe=_print_event,
-                       live=True)
-    return session.network, session.backend, session.events, session.recorder
+    return assemble(script.model_copy(update={"noise": noise}), base=base,
+                    backend="mujoco", seed=seed, rules=rules, observe=_print_event,
+                    live=True, out=out)
 
 
 class ViewerForce:
@@ -314,8 +315,8 @@ def run(args: argparse.Namespace) -> int:
     seed = script.seed if args.seed is None else args.seed
     noise = script.noise if args.noise is None else args.noise
     try:
-        network, backend, log, recorder = build(script, base=base, seed=seed, rules=args.rules,
-                                                noise=noise)
+        session = build(script, base=base, seed=seed, rules=args.rules, noise=noise,
+                        out=args.out)
     except NudgeError as error:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
@@ -327,7 +328,7 @@ def run(args: argparse.Namespace) -> int:
         message = error.args[0] if isinstance(error, KeyError) and error.args else error
         print(f"nudge live: {message}", file=sys.stderr)
         return 2
-    return _session(args, script, network, backend, log, recorder)
+    return _session(args, script, session)
 
 
 def _limit(args: argparse.Namespace, script) -> float | None:
@@ -401,12 +402,13 @@ class _Pace:
         self.start = (now, sim_t)
 
 
-def _session(args, script, network, backend, log, recorder) -> int:
+def _session(args, script, session) -> int:
     import mujoco.viewer
 
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.live_scene import LiveScene, set_camera
 
+    network, backend, log = session.network, session.backend, session.events
     drag = ViewerForce(backend, stiffness=args.drag_stiffness, mode=args.drag)
     keys = KeyNudges()
     escape, recenter = threading.Event(), threading.Event()
@@ -430,6 +432,8 @@ def _session(args, script, network, backend, log, recorder) -> int:
     except Exception as error:  # noqa: BLE001 - any viewer failure is "no display" for us
         print(f"nudge live: the viewer could not start: {type(error).__name__}: {error}",
               file=sys.stderr)
+        if session.stream is not None:  # nothing ran: leave no half-made run behind
+            session.stream.discard()
         return 2
     ui_threads = [t for t in threading.enumerate() if t not in before]
     frames = 0
@@ -441,8 +445,9 @@ def _session(args, script, network, backend, log, recorder) -> int:
     sim_t, wall0 = 0.0, time.perf_counter()
     stopped = None
     reason = "closed"
+    signals = Signals()
     try:
-        with viewer:
+        with signals, viewer:
             while viewer.is_running():
                 if escape.is_set():
                     reason = "escape"
@@ -487,14 +492,17 @@ def _session(args, script, network, backend, log, recorder) -> int:
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
     final = network.carttraj.traj
-    log("end", {"t": sim_t, "shape": final.family, "reason": reason,
-                "params": {k: round(v, 6) for k, v in final.params.items()}})
+    result = session.finish(sim_t, reason=reason)
     count = len(log.of_kind("impulse"))
     print(f"stopped at {sim_t:.2f} s ({reason}): {final.family}, {count} "
           f"impulse{'s' if count != 1 else ''} detected", flush=True)
     if args.out is not None:
-        written = write("live", args.out, log, recorder, plot=not args.no_plot)
+        written = write("live", args.out, result.write, plot=not args.no_plot)
+        if reason == "interrupted":
+            return signals.exit_code
         return max(written, 1 if stopped is not None else 0)
+    if reason == "interrupted":
+        return signals.exit_code
     return 1 if stopped is not None else 0
 
 

@@ -1,8 +1,10 @@
-"""The run folder of `nudge sim` and `nudge live`: checked before a run, written after it."""
+"""The run folder of `nudge sim` and `nudge live`: checked before a run, streamed while it
+runs (by the session), put in place after it; and the signals that end a run cleanly."""
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -21,11 +23,10 @@ def refused(command: str, out: Path | None, script: str, *, force: bool) -> bool
     return False
 
 
-def write(command: str, out: Path, events, trace, *, plot: bool) -> int:
-    """events.jsonl, trace.csv and (if `plot`) figure.png; 1 if only the figure failed."""
-    from nudge.sim.recorder import write_run
-
-    write_run(out, events, trace)
+def write(command: str, out: Path, put: Callable[[Path], None], *, plot: bool) -> int:
+    """events.jsonl and trace.csv by `put` (a run result's `write`), then (if `plot`)
+    figure.png; 1 if only the figure failed."""
+    put(out)
     print(f"wrote {out / 'events.jsonl'} and {out / 'trace.csv'}")
     if not plot:
         return 0
@@ -38,3 +39,26 @@ def write(command: str, out: Path, events, trace, *, plot: bool) -> int:
               file=sys.stderr)
         return 1
     return 0
+
+
+class Signals:
+    """While a run goes on, SIGTERM stops it the way Ctrl+C does (the run keeps what it
+    simulated, and the command exits 128 + the signal's number)."""
+
+    def __init__(self) -> None:
+        self.exit_code = 130  # 128 + SIGINT
+
+    def __enter__(self) -> Signals:
+        import signal
+
+        def terminate(number, frame):
+            self.exit_code = 128 + number
+            raise KeyboardInterrupt
+
+        self._previous = signal.signal(signal.SIGTERM, terminate)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        signal.signal(signal.SIGTERM, self._previous)

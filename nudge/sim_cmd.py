@@ -8,7 +8,7 @@ from pathlib import Path
 
 from nudge.arguments import seed
 from nudge.dsl import NudgeError
-from nudge.run_folders import refused, write
+from nudge.run_folders import Signals, refused, write
 
 HELP = "replay an impulse script on a simulated robot and record the run"
 
@@ -43,11 +43,11 @@ def run(args: argparse.Namespace) -> int:
         return 1
     if refused("sim", args.out, script.source, force=args.force):
         return 2
-    signals = _Signals()
+    signals = Signals()
     try:
         with signals:
             result = run_script(script, base=args.script.parent, backend=args.backend,
-                                seed=args.seed, rules=args.rules)
+                                seed=args.seed, rules=args.rules, out=args.out)
     except NudgeError as error:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
@@ -73,15 +73,21 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote the run so far to {args.out / 'events.jsonl'} and "
                   f"{args.out / 'trace.csv'}", file=sys.stderr)
         return signals.exit_code
+    stopped = result.error is not None or result.fault is not None
     if result.error is not None:  # a rule file stopped the run: keep what it recorded
         print(_rule_error(result.error), file=sys.stderr)
+    elif result.fault is not None:  # the plant failed: a bug of ours, but the run is kept
+        end = result.events.of_kind("end")[-1]["t"]
+        print(f"nudge sim: internal error: the run stopped at {end:g} s: "
+              f"{type(result.fault).__name__}: {result.fault}", file=sys.stderr)
+    if stopped:
         if args.out is not None:
             result.write(args.out)
             print(f"wrote the run so far to {args.out / 'events.jsonl'} and "
                   f"{args.out / 'trace.csv'}", file=sys.stderr)
-        return 1
+        return 1 if result.error is not None else 3
     if args.out is not None:
-        return write("sim", args.out, result.events, result.trace, plot=not args.no_plot)
+        return write("sim", args.out, result.write, plot=not args.no_plot)
     return 0
 
 
@@ -117,26 +123,3 @@ def _summarise(result) -> None:
             print(f"  {event['t']:7.2f} s  {event['kind']} {detail}")
     impulses = len(events.of_kind("impulse"))
     print(f"  {impulses} impulse{'s' * (impulses != 1)} detected")
-
-
-class _Signals:
-    """While a run goes on, SIGTERM stops it the way Ctrl+C does (the run keeps what it
-    simulated, and the command exits 128 + the signal's number)."""
-
-    def __init__(self) -> None:
-        self.exit_code = 130  # 128 + SIGINT
-
-    def __enter__(self):
-        import signal
-
-        def terminate(number, frame):
-            self.exit_code = 128 + number
-            raise KeyboardInterrupt
-
-        self._previous = signal.signal(signal.SIGTERM, terminate)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        import signal
-
-        signal.signal(signal.SIGTERM, self._previous)

@@ -18,39 +18,63 @@ from .run_output import EVENTS, TRACE, start_run_folder, write_file
 TRACE_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz", "shape")
 
 
+def event_line(event: dict) -> str:
+    """One line of events.jsonl, the same bytes whether streamed or written at the end."""
+    return json.dumps(event, separators=(", ", ": ")) + "\n"
+
+
 @dataclass
 class EventLog:
+    """Every event of the run, kept (they are few) and, given a `sink`, also streamed."""
+
     events: list[dict] = field(default_factory=list)
+    sink: Callable[[str], None] | None = None
 
     def __call__(self, kind: str, fields: dict) -> None:
         event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
         event.update(sorted(fields.items()))
         self.events.append(event)
+        if self.sink is not None:
+            self.sink(event_line(event))
 
     def of_kind(self, kind: str) -> list[dict]:
         return [e for e in self.events if e["kind"] == kind]
 
     def dumps(self) -> str:
-        return "".join(json.dumps(e, separators=(", ", ": ")) + "\n" for e in self.events)
+        return "".join(event_line(e) for e in self.events)
 
 
 class TraceRecorder:
-    """Samples the run at a fixed rate; `sample` is a callable giving one row's values."""
+    """Samples the run at a fixed rate; `sample` is a callable giving one row's values.
+
+    Given a `sink`, each row goes out as a line as soon as it is sampled and none is kept:
+    a run's memory does not grow with its length. Without one, rows stay in `rows`."""
 
     def __init__(self, columns: tuple[str, ...], sample: Callable[[float], list | None], *,
-                 period: float = 0.01):
+                 period: float = 0.01, sink: Callable[[str], None] | None = None):
         self.name = "recorder"
         self.period = period
         self.columns = columns
         self._sample = sample
         self.rows: list[list] = []
+        self.sink = sink
+        self.count = 0
+        if sink is not None:
+            sink(",".join(columns) + "\n")
 
     def tick(self, t: float) -> None:
         row = self._sample(t)
-        if row is not None:
+        if row is None:
+            return
+        self.count += 1
+        if self.sink is not None:
+            self.sink(",".join(_cell(v) for v in row) + "\n")
+        else:
             self.rows.append(row)
 
     def dumps(self) -> str:
+        if self.sink is not None:
+            raise RuntimeError("a streamed trace keeps no rows: read the run's trace.csv")
         lines = [",".join(self.columns)]
         for row in self.rows:
             lines.append(",".join(_cell(v) for v in row))

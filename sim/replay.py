@@ -25,7 +25,8 @@ from nudge.runtime.utility_agents import TRACKBALL
 
 from .kinematic import KinematicBackend
 from .operator import ScriptedOperator
-from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, write_run
+from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, event_line, write_run
+from .run_output import RunStream
 from .script import Script, ScriptError
 from .trackball import GAIN, TrackballDevice
 
@@ -56,9 +57,15 @@ class RunResult:
     backend: object
     error: RuleRuntimeError | None = None  # set when a rule file stopped the run early
     interrupted: bool = False  # Ctrl+C (or SIGTERM, as the CLI maps it) stopped it early
+    fault: Exception | None = None  # set when the plant or the machinery failed mid-run
+    stream: RunStream | None = None  # where the run was streamed, if it was
 
     def write(self, out_dir: Path) -> None:
-        write_run(out_dir, self.events, self.trace)
+        """The run folder: the streamed files moved into place, or written now."""
+        if self.stream is not None and self.stream.out == out_dir:
+            self.stream.commit()
+        else:
+            write_run(out_dir, self.events, self.trace)
 
 
 @dataclass
@@ -72,30 +79,36 @@ class Session:
     operator: ScriptedOperator
     recorder: TraceRecorder
     traj: CartTraj
+    stream: RunStream | None = None
 
     def finish(self, t: float, reason: str = "duration") -> RunResult:
         """Log what never happened and how it ended; the run stops at `t` for `reason`
-        (`duration`, `interrupted`, `rule error`)."""
+        (`duration`, `interrupted`, `rule error`, `fault`). A streamed run's files are
+        complete once this returns; `RunResult.write` moves them into place."""
         if reason == "duration":
             for number in self.operator.unfired():
                 self.events("impulse_not_fired", {"t": t, "number": number})
         final = {k: round(v, 6) for k, v in self.traj.params.items()}
         self.events("end", {"t": t, "shape": self.traj.family, "params": final,
                             "reason": reason})
+        if self.stream is not None:
+            self.stream.close()
         return RunResult(self.script, self.events, self.recorder, self.network, self.backend,
-                         interrupted=reason == "interrupted")
+                         interrupted=reason == "interrupted", stream=self.stream)
 
 
 def assemble(script: Script, *, base: Path = Path("."), backend: str | None = None,
              seed: int | None = None, rules: Path | None = None,
              observe: Callable[[str, dict], None] | None = None, operator=None,
-             record: bool = True, program: Program | None = None,
+             record: bool = True, program: Program | None = None, out: Path | None = None,
              **start_fields) -> Session:
     """Build everything a run needs. `observe` sees every event after it is logged (the live
     viewer prints some); `operator` replaces the script's impulses (the benchmark's
     performers, which watch the run: they are given the session's `traj` to look at);
     `record=False` keeps no trace; `program` is an already loaded rule program (then
-    `rules` only names where it came from); `start_fields` are added to the `start` event."""
+    `rules` only names where it came from); `out` streams the run's files as it goes (see
+    `RunStream`; nothing is made there until the run is built); `start_fields` are added to
+    the `start` event."""
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
     if program is None:
@@ -133,10 +146,16 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     _schedule_directives(network, script, base)
     agents = sorted(network.agents)
     parameters = tuple(traj.params)
+    stream = RunStream(out) if out is not None else None
+    if stream is not None:
+        for event in events.events:  # whatever was logged while the network was built
+            stream.event(event_line(event))
+        events.sink = stream.event
     recorder = TraceRecorder(
         TRACE_COLUMNS + parameters + tuple(keys.confidence(a) for a in agents)
         + (keys.RUNNER_UP_CONFIDENCE,),
-        _sampler(network, plant, agents, parameters), period=TRACE_PERIOD)
+        _sampler(network, plant, agents, parameters), period=TRACE_PERIOD,
+        sink=stream.trace if stream is not None and record else None)
     if record:
         network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in traj.params.items()}
@@ -162,7 +181,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
             "t": 0.0, "field": "period", "asked": script.period, "used": round(traj.period, 6),
             "reason": f"a {script.period:g} s lap of this path would pass the "
                       f"{traj.limits.speed:g} m/s lap speed limit"})
-    return Session(script, events, network, plant, operator, recorder, traj)
+    return Session(script, events, network, plant, operator, recorder, traj, stream)
 
 
 def _check_start(script: Script, catalog: FamilyCatalog) -> None:
@@ -191,8 +210,12 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
 
 
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
-               seed: int | None = None, rules: Path | None = None) -> RunResult:
-    session = assemble(script, base=base, backend=backend, seed=seed, rules=rules)
+               seed: int | None = None, rules: Path | None = None,
+               out: Path | None = None) -> RunResult:
+    """Run the script for its duration. With `out`, the run streams to disk as it goes and
+    `RunResult.write(out)` puts it in place. A run cut short (a rule error, Ctrl+C, a fault
+    of the plant) still ends with an `end` event saying why, and keeps what it recorded."""
+    session = assemble(script, base=base, backend=backend, seed=seed, rules=rules, out=out)
     try:
         session.network.run_until(script.duration)
     except RuleRuntimeError as error:
@@ -203,6 +226,12 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
         return result
     except KeyboardInterrupt:  # what was simulated so far is kept, and says why it ends
         return session.finish(session.network.scheduler.now, reason="interrupted")
+    except Exception as error:  # noqa: BLE001 - a plant fault ends the run, not the record
+        t = session.network.scheduler.now
+        session.events("run_stopped", {"t": t, "error": f"{type(error).__name__}: {error}"})
+        result = session.finish(t, reason="fault")
+        result.fault = error
+        return result
     return session.finish(script.duration)
 
 

@@ -1,5 +1,5 @@
-"""Where a run is written: checked before anything is simulated, written file by file so
-that a reader never sees half a file, and never left mixed with an older run's files.
+"""Where a run is written: checked before anything is simulated, streamed while it runs,
+moved into place whole at its end, and never left mixed with an older run's files.
 
 A run folder holds `events.jsonl`, `trace.csv` and, unless asked not to, `figure.png`.
 """
@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
+from typing import TextIO
 
 from .runfolder import EVENTS_FILE as EVENTS
 from .runfolder import FIGURE_FILE as FIGURE
@@ -78,3 +80,55 @@ def start_run_folder(out: Path) -> None:
     must not sit beside a figure of another run."""
     out.mkdir(parents=True, exist_ok=True)
     (out / FIGURE).unlink(missing_ok=True)
+
+
+class RunStream:
+    """A run's two files, written line by line as it goes into a hidden folder beside `out`
+    (`.NAME.partial-PID`), and moved into `out` by `commit`. Memory stays flat however long
+    the run; a reader of `out` sees the previous run or this one; and a process killed
+    outright (SIGKILL, power) leaves what it streamed in the partial folder, whole lines
+    only up to the last second of simulated time."""
+
+    TRACE_FLUSH = 100  # rows: one simulated second at 100 Hz
+
+    def __init__(self, out: Path) -> None:
+        self.out = out
+        self.partial = out.parent / f".{out.name}.partial-{os.getpid()}"
+        if self.partial.exists():
+            shutil.rmtree(self.partial)
+        self.partial.mkdir(parents=True)
+        self._events: TextIO = (self.partial / EVENTS).open("w", encoding="utf-8", newline="")
+        self._trace: TextIO = (self.partial / TRACE).open("w", encoding="utf-8", newline="")
+        self._rows = 0
+
+    def event(self, line: str) -> None:
+        self._events.write(line)
+        self._events.flush()  # events are rare and each one matters
+
+    def trace(self, line: str) -> None:
+        self._trace.write(line)
+        self._rows += 1
+        if self._rows % self.TRACE_FLUSH == 0:
+            self._trace.flush()
+
+    def close(self) -> None:
+        self._events.close()
+        self._trace.close()
+
+    def discard(self) -> None:
+        """A run that never started: nothing of it is kept."""
+        self.close()
+        shutil.rmtree(self.partial, ignore_errors=True)
+
+    def commit(self) -> None:
+        """Put the finished files in `out`: the folder renamed into place when `out` is new,
+        else each file replaced (so that files beside a run, kept with --force, stay), and
+        an older run's figure taken away."""
+        self.close()
+        if not self.out.exists():
+            os.replace(self.partial, self.out)
+            return
+        for name in (EVENTS, TRACE):
+            os.replace(self.partial / name, self.out / name)
+        (self.out / FIGURE).unlink(missing_ok=True)
+        self.partial.rmdir()

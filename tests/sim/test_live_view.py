@@ -42,8 +42,9 @@ impulses:
 
 
 def session(text: str):
-    return build(parse_script(text, name="pull.yaml"), base=Path("."), seed=1, rules=None,
+    made = build(parse_script(text, name="pull.yaml"), base=Path("."), seed=1, rules=None,
                  noise=0.0)
+    return made.network, made.backend, made.events, made.recorder
 
 
 def pixel(camera: mujoco.MjvCamera, m: mujoco.MjModel, xyz: np.ndarray) -> tuple[int, int]:
@@ -279,10 +280,10 @@ def run_live(monkeypatch, tmp_path, text: str, on_sync, **given):
 
     monkeypatch.setattr(mujoco.viewer, "launch_passive", launch_passive)
     script = parse_script(text, name="pull.yaml")
-    network, backend, log, recorder = build(script, base=Path("."), seed=1, rules=None,
-                                            noise=0.0)
-    code = _session(live_args(tmp_path, **given), script, network, backend, log, recorder)
-    return code, made["viewer"], log, backend
+    args = live_args(tmp_path, **given)
+    made_session = build(script, base=Path("."), seed=1, rules=None, noise=0.0, out=args.out)
+    code = _session(args, script, made_session)
+    return code, made["viewer"], made_session.events, made_session.backend
 
 
 def test_a_live_session_draws_its_scene_and_ends_with_its_script(monkeypatch, tmp_path):
@@ -324,3 +325,23 @@ def test_the_viewers_reset_is_undone(monkeypatch, tmp_path, capsys):
     assert "reset (Backspace) is undone" in capsys.readouterr().out
     assert abs(backend.d.time - backend.physics.time) < 1e-9
     assert np.linalg.norm(backend.position - backend.reference) < 1e-3
+
+
+def test_sigterm_ends_a_live_session_with_its_run_written(monkeypatch, tmp_path):
+    """SIGTERM (a desktop logging out, `kill`) during `nudge live`: the streamed run is put in
+    place, whole, with an end event that says why, and the exit code is 128 + 15."""
+    import os
+    import signal
+
+    def terminate(n, viewer):
+        if n == 20:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    code, _, log, _ = run_live(monkeypatch, tmp_path, PULL, terminate, forever=True,
+                               no_plot=True)
+    assert code == 143
+    lines = (tmp_path / "run" / "events.jsonl").read_text().splitlines()
+    assert '"kind": "start"' in lines[0] and '"reason": "interrupted"' in lines[-1]
+    assert len(lines) == len(log.events)
+    rows = (tmp_path / "run" / "trace.csv").read_text().splitlines()
+    assert len(rows) > 5 and not list(tmp_path.glob(".run.partial-*"))

@@ -174,7 +174,8 @@ def test_viewer_drag_reaches_the_wrist_sensor():
     from nudge.live_cmd import ViewerForce, build
 
     script = parse_script("start: {shape: rectangle}\nduration: 60\n")
-    network, backend, _, _ = build(script, base=Path("."), seed=0, rules=None, noise=0.0)
+    made = build(script, base=Path("."), seed=0, rules=None, noise=0.0)
+    network, backend = made.network, made.backend
     drag = ViewerForce(backend, stiffness=1000.0)
     tool = body_id(backend.m, TOOL_BODY)
     perturb = mujoco.MjvPerturb()
