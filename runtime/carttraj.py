@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .halt_clock import HaltClock
 from .lap_point import LapPoint
 from .laps import Lap, LapLimits
 from .paths import FamilyCatalog, Path, PathParams, shipped_catalog
@@ -144,6 +145,7 @@ class CartTraj:
         self._motion: _LapMotion | _Blend = _LapMotion(lap, t0)
         self._lap = lap
         self.last_change = change
+        self.clock = HaltClock()  # path time: stands still while the plant asks for a halt
 
     # --- state -----------------------------------------------------------------------
     @property
@@ -174,12 +176,26 @@ class CartTraj:
         return self._lap.period
 
     def in_transition(self, t: float) -> bool:
+        t = self.clock.tau(t)
         return isinstance(self._motion, _Blend) and t < self._motion.t_end
+
+    def halt(self, t: float) -> None:
+        """From run time t the reference waits where it is (a protective stop)."""
+        self.clock.halt(t)
+
+    def release(self, t: float) -> None:
+        """From run time t the reference sets off again, ramping up to lap speed."""
+        self.clock.release(t)
+
+    @property
+    def halted(self) -> bool:
+        return self.clock.halted
 
     def leaving(self, t: float) -> tuple[Lap, float] | None:
         """While a blend runs at t: the lap being left and how far the blend has gone, from
         0 to 1 (for a display that fades the old path out); None otherwise."""
         motion = self._motion
+        t = self.clock.tau(t)
         if not isinstance(motion, _Blend) or t >= motion.t_end:
             return None
         old = motion.old
@@ -193,18 +209,24 @@ class CartTraj:
             self._motion = self._motion.new
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(position[2], velocity[2], acceleration[2]) at time t, in path coordinates."""
-        self._prune(t)
-        p, v, a = self._motion.state1(float(t))
+        """(position[2], velocity[2], acceleration[2]) at run time t, in path coordinates."""
+        p, v, a = self.reference_floats(t)
         return np.array(p), np.array(v), np.array(a)
 
     def reference_floats(self, t: float):
         """The same as `reference`, as tuples of floats: what carttraj publishes."""
-        self._prune(t)
-        return self._motion.state1(float(t))
+        if not self.clock.ever_halted:
+            self._prune(t)
+            return self._motion.state1(float(t))
+        tau, rate, rate_dot = self.clock.at(t)
+        self._prune(tau)
+        p, (vx, vz), (ax, az) = self._motion.state1(float(tau))
+        r2 = rate * rate
+        return p, (vx * rate, vz * rate), (ax * r2 + vx * rate_dot, az * r2 + vz * rate_dot)
 
     def references(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vectorised `reference` over times ts (shape (n,) -> three (n, 2) arrays)."""
+        """Vectorised `reference` over path times ts (shape (n,) -> three (n, 2) arrays):
+        the current motion's state, ignoring any halt (for drawing it)."""
         return self._motion.state(np.asarray(ts, dtype=float))
 
     # --- changes ---------------------------------------------------------------------
@@ -223,7 +245,10 @@ class CartTraj:
 
     def set_path(self, t: float, *, family: str | None = None, period: float | None = None,
                  **params: float | None) -> PathChange:
-        """Move onto a new family and/or parameter values from time t; None keeps the current."""
+        """Move onto a new family and/or parameter values from run time t; None keeps the
+        current. During a halt the change is planned at the halted path time, so its blend
+        runs when the reference sets off again."""
+        t = self.clock.tau(t)
         values = {**dict(self.params), **{k: v for k, v in params.items() if v is not None}}
         lap, change = self._make_lap(
             t, family if family is not None else self.family, values,

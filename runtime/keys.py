@@ -18,6 +18,7 @@ USES = "path.uses"  # the parameters the current family is drawn from (a tuple o
 REFERENCE = "reference"  # (position, velocity, acceleration) from carttraj [m, m/s, m/s^2]
 EE_POSITION = "ee.position"  # measured end effector position in path coordinates [m]
 EE_VELOCITY = "ee.velocity"  # its filtered velocity [m/s]
+HALT = "plant.halt"  # True while the plant is in a protective stop: carttraj's reference waits
 WRENCH = "wrench"  # external force on the tool in path coordinates (fx, fz) [N]
 CONFIDENCE = "confidence."  # confidence.<agent>: every perception agent's confidence
 

@@ -33,7 +33,7 @@ class CartTrajAgent:
         self.period = period
         self.phase = phase
         self.client = board.client(
-            self.name, reads=[keys.SHAPE, keys.REQUEST + "*"],
+            self.name, reads=[keys.SHAPE, keys.REQUEST + "*", keys.HALT],
             writes=[keys.REFERENCE, keys.PATH, keys.USES, keys.PARAM + "*"])
         self._seen: dict[str, int] = {}
         self._publish_path()
@@ -46,6 +46,9 @@ class CartTrajAgent:
 
     def tick(self, t: float) -> None:
         changed = False
+        halt = bool(self.client.get(keys.HALT))
+        if halt != self.traj.halted:  # the plant stopped protectively, or resumes
+            (self.traj.halt if halt else self.traj.release)(t)
         shape = self.client.get(keys.SHAPE)
         if shape is not None and shape != self.traj.family:
             self.traj.set_path(t, family=shape)

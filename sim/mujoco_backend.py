@@ -49,6 +49,7 @@ from nudge.runtime.network import Network
 from nudge.runtime.reference import reference_at
 
 from .dynamics import MujocoDynamics
+from .joint_motion import JointServo, ReturnMove
 from .model import (
     HOME_Q,
     PATH_ORIGIN,
@@ -64,16 +65,37 @@ from .model import (
     torque_limits,
 )
 from .operator import ScriptedOperator
-from .opspace import PUSH_SENSED, JointFriction, OscTarget, OsPPos, OsSlow, Velos
+from .opspace import (
+    PUSH_SENSED,
+    JointFriction,
+    JointLimitGuard,
+    OscTarget,
+    OsPPos,
+    OsSlow,
+    Velos,
+)
+from .protective import Mode, ProtectiveLimits, ProtectiveStop
 from .wrist import WristSensor, apply_tool_force
 
 ARM_Q = "arm.q"  # joint angles [rad], (6,)
 ARM_QDOT = "arm.qdot"  # joint velocities [rad/s], (6,)
 ARM_TOOL_POSE = "arm.tool_pose"  # ToolPose: tool-tip position and orientation, world
 ARM_TORQUE = "arm.torque"  # commanded joint torques [N m], (6,), already clamped
+ARM_FAULTS = "arm.faults"  # how many times the physics had to undo a non-finite step
 OS_SLOW = "os.slow"  # SlowTerms: J, Lambda, J^T Lambda, g at some recent q
 OS_VELOCITY = "os.velocity"  # filtered tool twist (v [m/s], w [rad/s]), world, (6,)
 
+# Back on the path, the path servo takes over: the tool this close to the goal [m] and
+# every joint this close [rad]; the path servo's stiffness takes out the rest at well under
+# the return speed (40 rad/s times 5 mm is 0.2 m/s at the very start).
+RESUME_DISTANCE = 0.005
+RESUME_JOINT_ERROR = 0.02
+# the way back is planned this much under the return speed: the servo lags the plan and
+# catches up, and the tool must not pass the limit doing so
+RETURN_MARGIN = 0.9
+AT_REST = 0.05  # [rad/s] no joint faster than this: the arm has come to rest
+COASTING = 0.5  # [rad/s] a joint faster than this after the push is braked before the hold
+RETURN_LAG = 0.01  # [m] a tool this far behind its way back makes the plan wait for it
 SLOW_PERIOD = 0.01  # [s] osslow, 100 Hz
 SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
 VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
@@ -167,7 +189,7 @@ class PhysicsAgent:
         self.noise = noise
         self.rng = np.random.default_rng(seed)
         self.client = board.client(self.name, reads=[ARM_TORQUE, keys.REFERENCE], writes=[
-            ARM_Q, ARM_QDOT, ARM_TOOL_POSE, keys.EE_POSITION, keys.WRENCH])
+            ARM_Q, ARM_QDOT, ARM_TOOL_POSE, keys.EE_POSITION, keys.WRENCH, ARM_FAULTS])
         self.reference_reader = None if start is None else ReferenceReader(self.client, start)
         self.sensor = ForceWrist(m, d)
         self.site = site_id(m, TOOL_TIP_SITE)
@@ -184,6 +206,9 @@ class PhysicsAgent:
         self._twist = np.zeros(6)
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
+        self.faults = 0  # non-finite steps undone (see `_undo_if_diverged`)
+        self._good_q = d.qpos.copy()
+        self._bad_acc_warnings = 0
         mujoco.mj_forward(m, d)
         self._read_tip()
 
@@ -215,6 +240,25 @@ class PhysicsAgent:
                                                 d.site_xmat[self.site].reshape(3, 3).copy()))
         self.client.set(keys.EE_POSITION, self.position)
         self.client.set(keys.WRENCH, self.wrench)
+        if self.faults:
+            self.client.set(ARM_FAULTS, self.faults)
+
+    def _undo_if_diverged(self) -> bool:
+        """MuJoCo answers a non-finite or huge acceleration by resetting the whole arm to
+        q = 0 (a jump of most of a metre); a non-finite state would freeze it. Either way
+        this puts the arm back where it was before the step, at rest, and counts a fault
+        for the servo's protective stop."""
+        d = self.d
+        warned = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        if warned == self._bad_acc_warnings and math.isfinite(d.qpos.sum() + d.qvel.sum()):
+            return False
+        self._bad_acc_warnings = warned
+        mujoco.mj_resetData(self.m, d)
+        d.qpos[:] = self._good_q
+        mujoco.mj_forward(self.m, d)
+        self._pushed = True  # the reset cleared xfrc_applied: rewrite it next step
+        self.faults += 1
+        return True
 
     def step(self) -> None:
         """One timestep from `time`: mj_step2 on the present state, then mj_step1 of the next.
@@ -237,7 +281,9 @@ class PhysicsAgent:
             self._force += self.external[:3]
             apply_tool_force(m, d, self._force, self.external[3:])
             self._pushed = pushed
+        self._good_q[:] = d.qpos
         mujoco.mj_step2(m, d)
+        self._undo_if_diverged()  # the sensor then reads the restored arm, at rest
         wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         if self.noise:
             wrench += self.rng.normal(0.0, self.noise, 2)
@@ -300,35 +346,53 @@ class VelosAgent:
 class OsPPosAgent:
     """osppos: the servo, tau = J^T (Lambda F' + p), tool orientation held at TOOL_ROTATION,
     with the joints' friction compensated (feed-forward from the MJCF's model and an integral
-    term that holds still while the wrist senses the operator's push)."""
+    term that holds still while the wrist senses the operator's push), the joints kept off
+    their stops, and a protective stop (sim/protective.py): pushed too hard, too far from the
+    path, or after a non-finite step, it holds compliant in joint space where the push leaves
+    it, and once let go returns to where it stopped, in joint space, at the return speed."""
 
     name = "osppos"
 
     def __init__(self, m: mujoco.MjModel, board: Blackboard,
                  start: tuple[np.ndarray, np.ndarray, np.ndarray], *,
-                 period: float = SERVO_PERIOD, **gains):
+                 period: float = SERVO_PERIOD, limits: ProtectiveLimits | None = None,
+                 **gains):
         """gains: `OsPPos` settings: kp, kv [1/s^2, 1/s], kp_rot, kv_rot (per unit of
-        Lambda), ki, ki_rot, windup, windup_rot, feedforward, and friction (a
-        `JointFriction`, default the MJCF's; None for the paper's law alone)."""
+        Lambda), ki, ki_rot, windup, windup_rot, feedforward, friction (a `JointFriction`,
+        default the MJCF's; None for the paper's law alone) and guard (a `JointLimitGuard`,
+        default the MJCF's ranges; None for none); limits: the protective stop's."""
+        self.m = m
         self.period = period
         self.client = board.client(
-            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW, keys.WRENCH],
-            writes=[ARM_TORQUE])
+            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW, keys.WRENCH,
+                              ARM_Q, ARM_QDOT, ARM_FAULTS],
+            writes=[ARM_TORQUE, keys.HALT])
         self.reference = ReferenceReader(self.client, start)
         gains.setdefault("friction", JointFriction.of_model(m))
+        gains.setdefault("guard", JointLimitGuard.of_model(m))
         self.servo = OsPPos(torque_limits(m), dt=period, **gains)
         held = TOOL_ROTATION.copy()
         held.setflags(write=False)  # constant: the servo may keep its quaternion
         self.target = OscTarget(rot=held)
+        self.protective = ProtectiveStop(self.client.emit, limits)
+        self.joint = JointServo(m, friction=self.servo.friction, guard=self.servo.guard)
+        self._faults_seen = 0
+        self._stop_q: np.ndarray | None = None  # where the stop found the arm
+        self._hold_q: np.ndarray | None = None  # where the arm is held while stopped
+        self._move: ReturnMove | None = None
+        self._move_t = 0.0  # [s] how far along its plan the way back is
 
     def tick(self, t: float) -> None:
         pose = self.client.get(ARM_TOOL_POSE)
         twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
         if pose is None or twist is None or slow is None:
             return
+        q, qdot = self.client.get(ARM_Q), self.client.get(ARM_QDOT)
         wrench = self.client.get(keys.WRENCH)
-        self.servo.hold_integral = (wrench is not None  # two floats: no numpy at 1 kHz
-                                    and math.hypot(wrench[0], wrench[1]) > PUSH_SENSED)
+        force = math.hypot(wrench[0], wrench[1]) if wrench is not None else 0.0  # no numpy
+        if not math.isfinite(force):
+            force = 0.0  # a faulty reading is no force (preprocessing logs the fault)
+        self.servo.hold_integral = force > PUSH_SENSED
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
@@ -337,8 +401,81 @@ class OsPPosAgent:
         tp[0], tp[1], tp[2] = o0 + px * x0 + pz * z0, o1 + px * x1 + pz * z1, o2 + px * x2 + pz * z2
         tv[0], tv[1], tv[2] = vx * x0 + vz * z0, vx * x1 + vz * z1, vx * x2 + vz * z2
         ta[0], ta[1], ta[2] = ax * x0 + az * z0, ax * x1 + az * z1, ax * x2 + az * z2
-        tau = self.servo.update(pose.pos, pose.rot, twist, target, slow)
-        self.client.set(ARM_TORQUE, tau.copy())
+        supervisor = self.protective
+        faults = self.client.get(ARM_FAULTS)
+        if faults is not None and faults != self._faults_seen:  # physics undid a step
+            self._faults_seen = faults
+            supervisor.stop(t, "non-finite state", force=math.nan, error=math.nan,
+                            tool=self._tool(pose.pos))
+        if supervisor.mode is Mode.RUNNING:
+            (x, y, z), (tx, ty, tz) = pose.pos.tolist(), tp.tolist()
+            error = math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2)
+            if supervisor.update(t, force, error, (px, pz)) is Mode.RUNNING:
+                tau = self.servo.update(pose.pos, pose.rot, twist, target, slow, q, qdot)
+                self.client.set(ARM_TORQUE, tau.copy())
+                return
+        self.client.set(ARM_TORQUE, self._protective_torque(t, force, pose, q, qdot,
+                                                            slow).copy())
+
+    def _tool(self, pos: np.ndarray) -> tuple[float, float]:
+        x, y, z = pos.tolist()
+        return _to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2])
+
+    def _protective_torque(self, t: float, force: float, pose: ToolPose, q: np.ndarray,
+                           qdot: np.ndarray, slow: SlowTerms) -> np.ndarray:
+        """Stopped: hold where the push leaves the arm; returning: the way back; resumed:
+        the path servo again from the next tick."""
+        supervisor = self.protective
+        if self._stop_q is None:  # the first tick of this stop
+            self._stop_q = q.copy()
+            self.joint.reset()
+            self.client.set(keys.HALT, True)
+            self.servo.integral[:] = 0.0  # it learnt the path's friction, not this
+        if supervisor.mode is Mode.STOPPED:
+            self._move = None
+            moving = float(np.abs(qdot).max()) > AT_REST
+            if supervisor.update(t, force, 0.0, self._tool(pose.pos),
+                                 at_rest=not moving) is Mode.STOPPED:
+                if not supervisor.released:  # pushed: resist, within the motors' torque
+                    self._hold_q = self._stop_q
+                elif self._hold_q is self._stop_q or float(np.abs(qdot).max()) > COASTING:
+                    # let go: hold where the push left the arm, not springing back at the
+                    # person; an arm still coasting from a blow is braked, then held
+                    self._hold_q = q.copy()
+                return self.joint.update(q, qdot, self._hold_q, np.zeros_like(q), slow.grav)
+        if self._move is None:  # the way back: to where the stop found the arm
+            self.joint.reset()
+            self._move = ReturnMove(self.m, q, self._goal(t), 0.0,
+                                    tool_speed=RETURN_MARGIN * supervisor.limits.return_speed)
+            self._move_t = 0.0
+        q_d, qd_d = self._move.at(self._move_t)
+        error = float(np.linalg.norm(slow.jac[:3] @ (q_d - q)))
+        # The plan slows down for an arm that lags it (a heavy load, a joint at its torque),
+        # to a quarter of its pace at 5 cm: it does not run away from the arm, and a lag is
+        # never a reason to stop again.
+        pace = 1.0 if error <= RETURN_LAG else max(0.25, 1.0 - (error - RETURN_LAG) / 0.04)
+        self._move_t += pace * self.period
+        mode = supervisor.update(t, force, 0.0, self._tool(pose.pos))
+        if mode is Mode.STOPPED:  # pushed again on the way back: resist from here
+            self._stop_q, self._move = q.copy(), None
+            self._hold_q = self._stop_q
+            return self.joint.update(q, qdot, self._hold_q, np.zeros_like(q), slow.grav)
+        if self._move_t >= self._move.duration and error < RESUME_DISTANCE \
+                and float(np.abs(q_d - q).max()) < RESUME_JOINT_ERROR:
+            supervisor.resumed(t)
+            self.client.set(keys.HALT, False)
+            self._stop_q = self._hold_q = self._move = None
+        return self.joint.update(q, qdot, q_d, pace * qd_d, slow.grav)
+
+    def _goal(self, t: float) -> np.ndarray:
+        """The joint angles that put the tool on the halted reference in the arm's
+        configuration before the stop (the push may have flipped the wrist)."""
+        (px, pz), _, _ = self.reference.at(t)
+        try:
+            return solve_ik(self.m, path_to_world(np.array([px, pz])), rot=TOOL_ROTATION,
+                            q0=self._stop_q)
+        except ValueError:
+            return self._stop_q.copy()
 
 
 class MujocoBackend:
@@ -357,6 +494,10 @@ class MujocoBackend:
         reset_to(self.m, self.d, self.start_q)
         self.d.qvel[:] = self._joint_velocity(start[1])
         self.osppos = OsPPosAgent(self.m, board, start, **gains)
+        inertia = np.zeros((self.m.nv, self.m.nv))
+        mujoco.mj_forward(self.m, self.d)
+        mujoco.mj_fullM(self.m, self.d, inertia)
+        self.osppos.joint.tune(np.diag(inertia).copy())  # joint-space damping, for the stop
         self.physics = PhysicsAgent(self.m, self.d, board, operator, start, seed=seed,
                                     noise=noise)
         self.velos = VelosAgent(board)

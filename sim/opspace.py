@@ -49,6 +49,7 @@ from nudge.sim.wrist import WristSensor
 # the operator's push as a friction error and throw the tool back when the push ends. The
 # impulse detector's own release threshold, well above the sensor noise.
 PUSH_SENSED = 1.5
+LIMIT_MARGIN = math.radians(10.0)  # [rad] the zone before each joint stop where the guard acts
 
 
 @dataclass
@@ -148,6 +149,39 @@ class JointFriction:
         tau += scratch
 
 
+@dataclass(frozen=True, eq=False)
+class JointLimitGuard:
+    """Joint-limit avoidance: inside `margin` of a joint's range a spring pushes the joint
+    back and a damper brakes its motion toward the limit, with the whole motor torque
+    half-way into the zone. Added to the servo's torque before the clamp, so the mechanical
+    stops (the MJCF's ranges) are met only by a push the motors cannot resist."""
+
+    low: np.ndarray  # (nv,) [rad]
+    high: np.ndarray  # (nv,) [rad]
+    stiffness: np.ndarray  # (nv,) [N m/rad]
+    damping: np.ndarray  # (nv,) [N m s/rad]
+    margin: float = LIMIT_MARGIN
+
+    @classmethod
+    def of_model(cls, m: mujoco.MjModel, *, margin: float = LIMIT_MARGIN) -> JointLimitGuard:
+        """Full motor torque half-way into the zone; a damper of 50 ms at that stiffness."""
+        stiffness = m.jnt_actfrcrange[:, 1] / (0.5 * margin)
+        return cls(m.jnt_range[:, 0].copy(), m.jnt_range[:, 1].copy(), stiffness,
+                   0.05 * stiffness, margin)
+
+    def add_torque(self, q: np.ndarray, qdot: np.ndarray, tau: np.ndarray) -> bool:
+        """tau += the guard's torque at (q, qdot), in place; whether any joint is in a zone."""
+        near_low = self.low + self.margin - q  # > 0 inside the lower zone
+        near_high = q - (self.high - self.margin)  # > 0 inside the upper zone
+        if near_low.max() <= 0.0 and near_high.max() <= 0.0:
+            return False  # the usual case at 1 kHz: nothing to add
+        low, high = near_low > 0.0, near_high > 0.0
+        push = self.stiffness * (np.where(low, near_low, 0.0) - np.where(high, near_high, 0.0))
+        toward = (low & (qdot < 0.0)) | (high & (qdot > 0.0))
+        tau += push - np.where(toward, self.damping * qdot, 0.0)
+        return True
+
+
 class OsPPos:
     """osppos: the 1 kHz servo, eqs. (1), (2), (4), torques clamped to the motor limits."""
 
@@ -165,6 +199,7 @@ class OsPPos:
         ki_rot: float = 1500.0,
         windup: float = 2.0,
         windup_rot: float = 3.0,
+        guard: JointLimitGuard | None = None,
         dt: float = 0.001,
     ) -> None:
         """Gains of the unit-inertia servo, i.e. per unit of Lambda:
@@ -180,6 +215,8 @@ class OsPPos:
         windup [m/s^2], windup_rot [rad/s^2]: the most the integral term may add to F'm per
         axis, so that it can pull the tool out of the stiction band and absorb a friction
         model that is off by a third, but cannot store a corner's lag and overshoot with it;
+        guard: joint-limit avoidance, added when `update` is given the joint state (None:
+        none; the arm's is `JointLimitGuard.of_model(m)`);
         dt [s]: the period `update` is called at (for the integral).
         """
         self.kp, self.kv, self.kp_rot, self.kv_rot = kp, kv, kp_rot, kv_rot
@@ -187,6 +224,7 @@ class OsPPos:
         self._kv = np.array(3 * [kv] + 3 * [kv_rot])
         self.feedforward = feedforward
         self.friction = friction
+        self.guard = guard
         self._integrate = bool(ki or ki_rot)
         self._ki_dt = np.array(3 * [ki * dt] + 3 * [ki_rot * dt])
         self._windup = np.array(3 * [windup] + 3 * [windup_rot])
@@ -207,9 +245,11 @@ class OsPPos:
         self._derr = np.zeros(6)
 
     def update(
-        self, pos: np.ndarray, rot: np.ndarray, twist: np.ndarray, target: OscTarget, slow: OsSlow
+        self, pos: np.ndarray, rot: np.ndarray, twist: np.ndarray, target: OscTarget, slow: OsSlow,
+        q: np.ndarray | None = None, qdot: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Torques [N m] from tool pose (pos [m], rot 3x3), filtered twist and the target."""
+        """Torques [N m] from tool pose (pos [m], rot 3x3), filtered twist and the target;
+        with the joint state (q [rad], qdot [rad/s]) the guard keeps the joints in range."""
         f, e = self.force, self._err
         np.subtract(pos, target.pos, out=e[:3])
         e[3:] = self._rot_error(rot, target.rot)
@@ -234,6 +274,8 @@ class OsPPos:
             np.matmul(slow.jinv, target.vel, out=self._qdot_ref)
             self.friction.add_torque(self._qdot_ref, self.tau, self._scratch)
         tau = self.tau
+        if self.guard is not None and q is not None:
+            self.guard.add_torque(q, qdot, tau)
         self._unclamped[:] = tau
         np.minimum(tau, self.hi, out=tau)
         np.maximum(tau, self.lo, out=tau)
@@ -278,6 +320,7 @@ class OscLoop:
         self.slow = OsSlow(MujocoDynamics(m, site=site) if dynamics is None else dynamics)
         self.velos = Velos(cutoff_hz=velocity_cutoff_hz, dt=m.opt.timestep)
         servo.setdefault("friction", JointFriction.of_model(m) if compensate_friction else None)
+        servo.setdefault("guard", JointLimitGuard.of_model(m))
         self.servo = OsPPos(m.jnt_actfrcrange, kp=kp, kv=kv, kp_rot=kp_rot, kv_rot=kv_rot,
                             dt=m.opt.timestep, **servo)
         self.wrist = WristSensor(m)
@@ -309,7 +352,8 @@ class OscLoop:
         self.pos[:] = d.site_xpos[self.site]
         self.rot[:] = d.site_xmat[self.site].reshape(3, 3)
         twist = self.velos.update(d.qvel, self.slow.jac)
-        d.ctrl[:] = self.servo.update(self.pos, self.rot, twist, self.target, self.slow)
+        d.ctrl[:] = self.servo.update(self.pos, self.rot, twist, self.target, self.slow,
+                                      d.qpos, d.qvel)
         mujoco.mj_step2(m, d)
         # The sensor describes the step just taken (read before the next mj_step1).
         self.servo.hold_integral = bool(np.linalg.norm(self.wrist.update(d)) > PUSH_SENSED)

@@ -11,6 +11,9 @@
 
   Joint friction: viscous (damping = B G^2) and Coulomb (frictionloss = mean |Tc| |G|), both link
   side, with a stiff friction constraint so that a joint below its breakaway torque sticks.
+  Joint ranges are the arm's mechanical stops, made as stiff (solreflimit 2 ms) as the
+  friction: a joint driven into one by a push beyond the motors stops within a degree of
+  it. The controller keeps the joints out of them (sim/opspace.py, JointLimitGuard).
 
   Units: m, kg, kg m^2, N m, N m s/rad, degrees for angles.
   Every body has an explicit <inertial> (Pinocchio gives zero mass to bodies without one).
@@ -23,7 +26,8 @@
   <default>
     <geom contype="0" conaffinity="0" group="1" rgba="0.75 0.75 0.78 1"/>
     <joint type="hinge" axis="0 0 1" limited="true" actuatorfrclimited="true"
-           solreffriction="0.002 1" solimpfriction="0.99 0.999 0.001"/>
+           solreffriction="0.002 1" solimpfriction="0.99 0.999 0.001"
+           solreflimit="0.002 1" solimplimit="0.99 0.999 0.001"/>
     <motor gear="1" ctrllimited="false"/>
   </default>
 
