@@ -14,11 +14,16 @@ import numpy as np
 
 from .script import Impulse
 
+HOLD_RAMP = 0.2  # [s] a lean (`hold`) builds up and lets go over this long
 
-def profile_value(kind: str, u: float) -> float:
-    """Shape of an impulse at u in [0, 1] of its duration, peak 1."""
+
+def profile_value(kind: str, u: float, duration: float = 1.0) -> float:
+    """Shape of an impulse at u in [0, 1] of its `duration` [s], peak 1."""
     if not 0.0 <= u <= 1.0:
         return 0.0
+    if kind == "hold":  # steady, with smooth ends of HOLD_RAMP seconds
+        edge = min(u, 1.0 - u) * duration / HOLD_RAMP
+        return 1.0 if edge >= 1.0 else 0.5 * (1.0 - math.cos(math.pi * edge))
     if kind == "half_sine":
         return math.sin(math.pi * u)
     if kind == "triangle":
@@ -73,7 +78,7 @@ class ScriptedOperator:
             if u > 1.0:
                 done = True
                 continue
-            scale = profile_value(item.spec.profile, u)
+            scale = profile_value(item.spec.profile, u, item.spec.duration)
             fx += scale * item.spec.force[0]
             fz += scale * item.spec.force[1]
         if done:
@@ -87,7 +92,8 @@ class ScriptedOperator:
         fx = fz = 0.0
         for item in self.pending:
             if item.start is not None:
-                scale = profile_value(item.spec.profile, (t - item.start) / item.spec.duration)
+                scale = profile_value(item.spec.profile, (t - item.start) / item.spec.duration,
+                                      item.spec.duration)
                 fx += scale * item.spec.force[0]
                 fz += scale * item.spec.force[1]
         return fx, fz

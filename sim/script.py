@@ -61,12 +61,20 @@ class Start(BaseModel):
         return {name: float(value) for name, value in (self.model_extra or {}).items()}
 
 
+# [N] the largest force component a script may give: ten times a protective stop's limit,
+# a blow no person gives with a hand; beyond it the plant's numbers would mean nothing.
+MAX_FORCE = 5000.0
+MAX_PUSH = 5.0  # [s] the longest nudge-like push; a `hold` (a lean) may last the whole run
+MAX_HOLD = 3600.0  # [s]
+Force = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_FORCE, le=MAX_FORCE)]
+
+
 class Impulse(_Strict):
     """One nudge: a force in the path plane for `duration`, at `at` or near a point."""
 
-    force: tuple[Real, Real] = Field(description="[N] (fx, fz): x to the right, z up")
-    duration: Real = Field(0.3, ge=TIMESTEP, le=5.0, description="[s]")
-    profile: Literal["half_sine", "square", "triangle", "ramp"] = "half_sine"
+    force: tuple[Force, Force] = Field(description="[N] (fx, fz): x to the right, z up")
+    duration: Real = Field(0.3, ge=TIMESTEP, le=MAX_HOLD, description="[s]")
+    profile: Literal["half_sine", "square", "triangle", "ramp", "hold"] = "half_sine"
     at: Real | None = Field(None, ge=0, description="[s] start time")
     near: tuple[Real, Real] | None = Field(
         None, description="[m] path point: fire as the end effector passes closest to it")
@@ -76,6 +84,9 @@ class Impulse(_Strict):
 
     @model_validator(mode="after")
     def _one_trigger(self) -> Impulse:
+        if self.profile != "hold" and self.duration > MAX_PUSH:
+            raise ValueError(f"duration {self.duration:g} s: a push lasts at most {MAX_PUSH:g} s;"
+                             " for a longer lean, give it `profile: hold`")
         if (self.at is None) == (self.near is None):
             raise ValueError("give exactly one of 'at' (a time) or 'near' (a point)")
         if self.after is not None and self.near is None:
