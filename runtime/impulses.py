@@ -8,6 +8,9 @@ mean force is that of the window, slightly above the mean of a whole half-sine).
 shorter than `min_duration` are noise and dropped. A push longer than `max_duration` is
 ended there and flagged `truncated`; detection then re-arms only after the force has been
 released (below `off_threshold` for `hold_time`), so one long push gives one impulse.
+`discard` drops an impulse in progress the same way (a sensor fault): nothing is emitted,
+and detection re-arms once the force is released, so the rest of a push that was under way
+is not taken for a nudge of its own.
 """
 
 from __future__ import annotations
@@ -91,6 +94,13 @@ class ImpulseDetector:
     def active(self) -> bool:
         """An impulse is in progress (or a truncated one is still being held)."""
         return self._state is not _State.IDLE
+
+    def discard(self) -> bool:
+        """Forget the impulse in progress, if any, and re-arm only after a release; returns
+        whether one was in progress (a truncated one still held counts as none)."""
+        discarded = self._state is _State.ACTIVE
+        self._state, self._samples, self._below_since = _State.RELEASE, [], None
+        return discarded
 
     def idle(self, velocity: object) -> None:
         """A sample below the on threshold while idle: only the velocity is kept (as it came;

@@ -121,6 +121,11 @@ class ForcePreprocessor:
         self._latest = (0.0, 0.0)
         self.last_impulse = None
 
+    def discard(self) -> bool:
+        """A sensor fault: drop the impulse in progress unseen; detection re-arms after the
+        force is released. Returns whether an impulse was in progress."""
+        return self.detector.discard()
+
     def update(self, t: float, force_xz: Sequence[float] | np.ndarray,
                position_xz: Sequence[float] | np.ndarray,
                velocity_xz: Sequence[float] | np.ndarray, path: Path) -> Impulse | None:

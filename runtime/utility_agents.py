@@ -3,7 +3,8 @@
 They wrap the pure classes (`CartTraj`, `ForcePreprocessor`, `TrackballPreprocessor`) so that
 their inputs and outputs are blackboard keys: carttraj reads the agreed shape and the change
 requests and publishes the reference and the path; preprocessing reads the wrench (or the
-trackball), the end effector's state and the path, and publishes impulses.
+trackball), the end effector's state and the path, and publishes impulses; it checks every
+reading first (`SensorHealth`) and detects nothing from a faulty one.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from .carttraj import CartTraj
 from .features import in_si
 from .preprocessing import ForcePreprocessor
 from .records import ChangeRequests, ImpulseRecord
+from .sensor_health import FaultChange, SensorHealth, SensorSpec
 
 TRACKBALL = "trackball"  # raw trackball / 6-DOF mouse reading, for pretb
 
@@ -91,7 +93,9 @@ class PreprocessingAgent:
 
     def __init__(self, board: Blackboard, preprocessor: ForcePreprocessor | None = None, *,
                  source_key: str = keys.WRENCH, name: str = "preft", period: float = 2e-3,
-                 phase: float = 0.0):
+                 phase: float = 0.0, sensor: SensorSpec | None = None):
+        """sensor: what the plant declares of the sensor behind `source_key` (its rated
+        range, sample period and noise), for the health check; default `SensorSpec()`."""
         self.name = name
         self.period = period
         self.phase = phase
@@ -101,13 +105,30 @@ class PreprocessingAgent:
             name, reads=[source_key, keys.EE_POSITION, keys.EE_VELOCITY, keys.PATH],
             writes=[keys.IMPULSE])
         self.count = 0
+        self.health = SensorHealth(sensor)
+
+    @property
+    def sensor(self) -> SensorSpec:
+        return self.health.sensor
+
+    @sensor.setter
+    def sensor(self, spec: SensorSpec) -> None:
+        """The plant declares its sensor (before the run: the check starts afresh)."""
+        self.health = SensorHealth(spec)
 
     def tick(self, t: float) -> None:
-        reading = self.client.get(self.source_key)
+        entry = self.client.entry(self.source_key)
+        if entry is None:
+            return  # a sensor that never published: nothing to detect, nothing to check
+        for change in self.health.update(t, entry.value, entry.t):
+            self._log(change)
+        if self.health.fault is not None:
+            return  # no impulse from a faulty reading
+        reading = entry.value
         position = self.client.get(keys.EE_POSITION)
         path = self.client.get(keys.PATH)
-        if reading is None or position is None or path is None:
-            return  # a disconnected sensor: nothing to detect
+        if position is None or path is None:
+            return
         velocity = self.client.get(keys.EE_VELOCITY)
         impulse = self.pre.update(t, reading, position,
                                   velocity if velocity is not None else np.zeros(2), path)
@@ -132,3 +153,19 @@ class PreprocessingAgent:
                          duration=round(record.duration, 4),
                          features={k: (round(v, 6) if isinstance(v, float) else v)
                                    for k, v in record.features.items()})
+
+    def finish(self, t: float) -> None:
+        """The run ends at t [s]: a fault still under way is logged as ended there."""
+        change = self.health.close(t)
+        if change is not None:
+            self._log(change)
+
+    def _log(self, change: FaultChange) -> None:
+        """One `sensor_fault` event; a fault that starts drops the impulse in progress."""
+        fields = {"t": round(change.t, 6), "fault": change.fault, "state": change.state,
+                  "t_start": round(change.t_start, 6), "sensor": self.source_key}
+        if change.state == "start":
+            fields["discarded"] = self.pre.discard()
+        else:
+            fields.update(duration=round(change.duration, 6), reason=change.reason)
+        self.client.emit("sensor_fault", **fields)
