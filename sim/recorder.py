@@ -3,11 +3,15 @@
 Both are written so that the same script and seed give the same bytes: events are plain
 JSON with sorted keys after `t` and `kind`, floats already rounded by their writers, and
 the trace uses a fixed column order and number format.
+
+Neither file ever holds a NaN or an infinity (a faulty sensor can read them; JSON has no
+such numbers): in an event one is written as null, in the trace as an empty cell.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,14 +28,15 @@ class EventLog:
 
     def __call__(self, kind: str, fields: dict) -> None:
         event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
-        event.update(sorted(fields.items()))
+        event.update(sorted((k, _finite(v)) for k, v in fields.items()))
         self.events.append(event)
 
     def of_kind(self, kind: str) -> list[dict]:
         return [e for e in self.events if e["kind"] == kind]
 
     def dumps(self) -> str:
-        return "".join(json.dumps(e, separators=(", ", ": ")) + "\n" for e in self.events)
+        return "".join(json.dumps(e, separators=(", ", ": "), allow_nan=False) + "\n"
+                       for e in self.events)
 
 
 class TraceRecorder:
@@ -57,11 +62,22 @@ class TraceRecorder:
         return "\n".join(lines) + "\n"
 
 
+def _finite(value):
+    """The value with every NaN or infinity in it replaced by None (null in JSON)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_finite(v) for v in value)
+    return value
+
+
 def _cell(value) -> str:
     if value is None:
         return ""
     if isinstance(value, float):
-        return f"{value:.6g}"
+        return f"{value:.6g}" if math.isfinite(value) else ""  # no reading: an empty cell
     return str(value)
 
 
