@@ -10,14 +10,17 @@ signal, not the script.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from nudge.runtime import keys
 from nudge.runtime.blackboard import Blackboard
 from nudge.runtime.reference import reference_at
+from nudge.runtime.sensor_health import SensorSpec
 
 from .operator import ScriptedOperator
+from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 
 MASS = 3.0  # [kg] apparent mass of the tool
 STIFFNESS = 3000.0  # [N/m]: 15 N deflects it 5 mm
@@ -34,9 +37,10 @@ class KinematicBackend:
     def __init__(self, board: Blackboard, operator: ScriptedOperator, *, seed: int = 0,
                  noise: float = 0.0, dt: float = 1e-3, substeps: int = SUBSTEPS,
                  mass: float = MASS, stiffness: float = STIFFNESS,
-                 damping_ratio: float = DAMPING_RATIO):
+                 damping_ratio: float = DAMPING_RATIO, faults: Sequence[Fault] = ()):
         """noise [N] std dev per axis; dt [s] the integration step, `substeps` of them per
-        published sample; mass [kg]; stiffness [N/m]."""
+        published sample; mass [kg]; stiffness [N/m]; faults: lies the wrist reading tells
+        (the compliance still feels the operator's force)."""
         self.dt = dt
         self.substeps = substeps
         self.period = dt * substeps
@@ -55,6 +59,9 @@ class KinematicBackend:
         self.reference = (0.0, 0.0)
         self._noise_block: list[list[float]] = []
         self._noise_at = 0
+        # What the wrist sensor's maker would state, for preprocessing's health check.
+        self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
+        self.faults = SensorFaults(faults, self.sensor_spec) if faults else None
 
     def tick(self, t: float) -> None:
         """`substeps` integration steps up to t, then one published sample. In plain floats:
@@ -84,7 +91,9 @@ class KinematicBackend:
             fx, fz = fx + nx, fz + nz
         self.client.set(keys.EE_POSITION, self.position)
         self.client.set(keys.EE_VELOCITY, self.velocity)
-        self.client.set(keys.WRENCH, (fx, fz))
+        reading = (fx, fz) if self.faults is None else self.faults.reading(t, (fx, fz))
+        if reading is not None:  # None: a dropout, nothing published
+            self.client.set(keys.WRENCH, reading)
 
     def _next_noise(self) -> tuple[float, float]:
         """Sensor noise drawn a block at a time: the same numbers as one draw per tick."""

@@ -36,7 +36,7 @@ its output at construction, so the first physics step already has a proper torqu
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -47,6 +47,7 @@ from nudge.runtime import keys
 from nudge.runtime.blackboard import Blackboard, Client, Entry
 from nudge.runtime.network import Network
 from nudge.runtime.reference import reference_at
+from nudge.runtime.sensor_health import DROPOUT_PERIODS, SensorSpec
 
 from .dynamics import MujocoDynamics
 from .model import (
@@ -65,6 +66,7 @@ from .model import (
 )
 from .operator import ScriptedOperator
 from .opspace import PUSH_SENSED, JointFriction, OscTarget, OsPPos, OsSlow, Velos
+from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 from .wrist import WristSensor, apply_tool_force
 
 ARM_Q = "arm.q"  # joint angles [rad], (6,)
@@ -158,9 +160,10 @@ class PhysicsAgent:
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, board: Blackboard,
                  operator: ScriptedOperator,
                  start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
-                 seed: int = 0, noise: float = 0.0):
+                 seed: int = 0, noise: float = 0.0, faults: Sequence[Fault] = ()):
         """start: the reference at t = 0 (path coordinates), until carttraj writes one;
-        noise [N]: standard deviation of the Gaussian noise on each wrench axis."""
+        noise [N]: standard deviation of the Gaussian noise on each wrench axis; faults:
+        lies the published wrench tells (the arm still feels the operator's force)."""
         self.m, self.d = m, d
         self.period = m.opt.timestep  # [s]
         self.operator = operator
@@ -175,7 +178,11 @@ class PhysicsAgent:
         self.position = np.zeros(2)  # [m] tool tip, path coordinates, at `time`
         self.velocity = np.zeros(2)  # [m/s] its true (unfiltered) in-plane velocity
         self.applied = np.zeros(2)  # [N] operator force over the last step, path coordinates
-        self.wrench = np.zeros(2)  # [N] last published wrench (estimate + noise)
+        self.wrench = np.zeros(2)  # [N] the sensor's last estimate + noise (before faults)
+        # What the wrist sensor's maker would state, for preprocessing's health check. The
+        # estimate alone is exact to rounding, so only added noise makes it a noisy sensor.
+        self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
+        self.faults = SensorFaults(faults, self.sensor_spec) if faults else None
         self.external = np.zeros(6)  # [N, N m] extra force/torque on the tool (the viewer's)
         self.external_enabled = False  # set by whoever writes `external` (nudge live)
         # A person's in-plane force (fx, fz) [N] as a function of time, added to the
@@ -214,7 +221,10 @@ class PhysicsAgent:
         self.client.set(ARM_TOOL_POSE, ToolPose(d.site_xpos[self.site].copy(),
                                                 d.site_xmat[self.site].reshape(3, 3).copy()))
         self.client.set(keys.EE_POSITION, self.position)
-        self.client.set(keys.WRENCH, self.wrench)
+        reading = self.wrench if self.faults is None else self.faults.reading(self.time,
+                                                                              self.wrench)
+        if reading is not None:  # None: a dropout, nothing published
+            self.client.set(keys.WRENCH, reading)
 
     def step(self) -> None:
         """One timestep from `time`: mj_step2 on the present state, then mj_step1 of the next.
@@ -315,6 +325,7 @@ class OsPPosAgent:
             self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW, keys.WRENCH],
             writes=[ARM_TORQUE])
         self.reference = ReferenceReader(self.client, start)
+        self.stale = DROPOUT_PERIODS * m.opt.timestep  # [s] an older wrench is no reading
         gains.setdefault("friction", JointFriction.of_model(m))
         self.servo = OsPPos(torque_limits(m), dt=period, **gains)
         held = TOOL_ROTATION.copy()
@@ -326,9 +337,13 @@ class OsPPosAgent:
         twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
         if pose is None or twist is None or slow is None:
             return
-        wrench = self.client.get(keys.WRENCH)
-        self.servo.hold_integral = (wrench is not None  # two floats: no numpy at 1 kHz
-                                    and math.hypot(wrench[0], wrench[1]) > PUSH_SENSED)
+        # Integrate only on a valid reading that says nobody pushes: a NaN or inf (hypot is
+        # then NaN or inf, never <=) or a stale wrench (a dropout) could hide a push, which
+        # the integral must not learn. Two floats: no numpy at 1 kHz.
+        entry = self.client.entry(keys.WRENCH)
+        self.servo.hold_integral = entry is not None and not (
+            t - entry.t <= self.stale
+            and math.hypot(entry.value[0], entry.value[1]) <= PUSH_SENSED)
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
@@ -347,8 +362,9 @@ class MujocoBackend:
     name = "mujoco"
 
     def __init__(self, network: Network, operator: ScriptedOperator, *, seed: int = 0,
-                 noise: float = 0.0, **gains):
-        """noise [N] wrench noise std per axis; gains go to `OsPPosAgent` (and `OsPPos`)."""
+                 noise: float = 0.0, faults: Sequence[Fault] = (), **gains):
+        """noise [N] wrench noise std per axis; faults: injected into the published wrench
+        (sim/sensor_faults.py); gains go to `OsPPosAgent` (and `OsPPos`)."""
         board = network.board
         self.m = load_model()
         self.d = mujoco.MjData(self.m)
@@ -358,7 +374,8 @@ class MujocoBackend:
         self.d.qvel[:] = self._joint_velocity(start[1])
         self.osppos = OsPPosAgent(self.m, board, start, **gains)
         self.physics = PhysicsAgent(self.m, self.d, board, operator, start, seed=seed,
-                                    noise=noise)
+                                    noise=noise, faults=faults)
+        self.sensor_spec = self.physics.sensor_spec
         self.velos = VelosAgent(board)
         self.osslow = OsSlowAgent(self.m, board)
         # Prime, in data-flow order: state, slow terms, filter (at the raw twist), torque.

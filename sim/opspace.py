@@ -312,4 +312,5 @@ class OscLoop:
         d.ctrl[:] = self.servo.update(self.pos, self.rot, twist, self.target, self.slow)
         mujoco.mj_step2(m, d)
         # The sensor describes the step just taken (read before the next mj_step1).
-        self.servo.hold_integral = bool(np.linalg.norm(self.wrist.update(d)) > PUSH_SENSED)
+        # Held unless the reading says nobody pushes (a NaN reading says nothing).
+        self.servo.hold_integral = not np.linalg.norm(self.wrist.update(d)) <= PUSH_SENSED

@@ -34,14 +34,22 @@ TRACE_PERIOD = 0.01  # [s] 100 Hz
 DIRECTIVE_PERIOD = 0.01  # [s] how often due directives are looked for
 
 
+def _wrist_faults(script: Script) -> tuple:
+    """The script's faults lie in the reading preprocessing takes: the wrist sensor's,
+    unless the operator's hand is on the trackball."""
+    return script.faults if script.input == "force" else ()
+
+
 def _kinematic(network: Network, operator: ScriptedOperator, script: Script, seed: int):
-    return KinematicBackend(network.board, operator, seed=seed, noise=script.noise)
+    return KinematicBackend(network.board, operator, seed=seed, noise=script.noise,
+                            faults=_wrist_faults(script))
 
 
 def _mujoco(network: Network, operator: ScriptedOperator, script: Script, seed: int):
     from .mujoco_backend import MujocoBackend  # heavy: imported only when asked for
 
-    return MujocoBackend(network, operator, seed=seed, noise=script.noise)
+    return MujocoBackend(network, operator, seed=seed, noise=script.noise,
+                         faults=_wrist_faults(script))
 
 
 BACKENDS: dict[str, Callable] = {"kinematic": _kinematic, "mujoco": _mujoco}
@@ -76,6 +84,7 @@ class Session:
     def finish(self, t: float, reason: str = "duration") -> RunResult:
         """Log what never happened and how it ended; the run stops at `t` for `reason`
         (`duration`, `interrupted`, `rule error`)."""
+        self.network.preprocessing.finish(t)  # a sensor fault still under way ends here
         if reason == "duration":
             for number in self.operator.unfired():
                 self.events("impulse_not_fired", {"t": t, "number": number})
@@ -126,10 +135,14 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
                                    script, seed)
     for task in getattr(plant, "tasks", lambda: [plant])():
         network.add_task(task.name, task.period, task.tick)
+    sensor = getattr(plant, "sensor_spec", None)  # what the plant declares of its sensor
     if trackball:
         device = TrackballDevice(network.board, operator, noise=script.noise / GAIN,
-                                 seed=seed)
+                                 seed=seed, faults=script.faults)
         network.add_task(device.name, device.period, device.tick)
+        sensor = device.sensor_spec
+    if sensor is not None:
+        network.preprocessing.sensor = sensor
     _schedule_directives(network, script, base)
     agents = sorted(network.agents)
     parameters = tuple(traj.params)
@@ -156,6 +169,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         "agent_kinds": {a: network.agents[a].spec.kind for a in agents},
         "parameter_units": {p: program.parameters[p].unit for p in parameters
                             if p in program.parameters},
+        **({"faults": [f.model_dump(exclude_none=True) for f in script.faults]}
+           if script.faults else {}),
         **start_fields})
     if traj.lap.slowed:  # a lap too fast for the speed limit: slowed, and said so
         on_event("adjusted", {

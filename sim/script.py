@@ -23,6 +23,8 @@ from pydantic import (
     model_validator,
 )
 
+from .sensor_faults import Fault
+
 
 class ScriptError(ValueError):
     """An impulse script that cannot be used; the message lists each problem by field."""
@@ -110,6 +112,7 @@ class Script(_Strict):
     jitter: Real = Field(0.0, ge=0, lt=0.5, description="fraction of each agent period")
     impulses: tuple[Impulse, ...] = ()
     directives: tuple[Directive, ...] = ()
+    faults: tuple[Fault, ...] = ()  # injected into the sensor's reading (sim/sensor_faults.py)
     description: str | None = None
     _source: str = PrivateAttr("script")  # where the script came from: a path, or a name
 
@@ -126,6 +129,10 @@ class Script(_Strict):
             if directive.at >= self.duration:
                 raise ValueError(f"directives.{k}.at: {directive.at:g} s is not before the "
                                  f"run's end ({self.duration:g} s)")
+        for k, fault in enumerate(self.faults):
+            if fault.at >= self.duration:
+                raise ValueError(f"faults.{k}.at: {fault.at:g} s is not before the run's end "
+                                 f"({self.duration:g} s)")
         return self
 
     @property
