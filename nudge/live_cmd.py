@@ -63,7 +63,8 @@ KEY_DIRECTIONS = {KEY_RIGHT: (1.0, 0.0), KEY_LEFT: (-1.0, 0.0), KEY_UP: (0.0, 1.
 CAMERA_FRAMES = 10  # the first frames re-set the camera: the viewer resets it while starting
 HELP_LINE = ("double-click the arm, Ctrl+right-drag: nudge the tool; arrow keys: a 15 N "
              "nudge; Esc: stop")
-_PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed")
+_PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed",
+            "sensor_fault")
 
 _PROBE = "import sys, glfw\nok = glfw.init()\nglfw.terminate()\nsys.exit(0 if ok else 1)\n"
 

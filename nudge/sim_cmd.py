@@ -64,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
     for event in result.events.of_kind("adjusted"):  # used, but not as the script said
         print(f"nudge sim: warning: {event['field']} {event['asked']:g} is adjusted to "
               f"{event['used']:g}: {event['reason']}", file=sys.stderr)
+    _warn_undetectable(result)
     _summarise(result)
     if result.interrupted:  # keep what was simulated: a well-formed run folder, cut short
         end = result.events.of_kind("end")[-1]["t"]
@@ -83,6 +84,17 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         return write("sim", args.out, result.events, result.trace, plot=not args.no_plot)
     return 0
+
+
+def _warn_undetectable(result) -> None:
+    """A stuck reading injected into a noiseless sensor cannot be told from a steady force."""
+    if result.network.preprocessing.sensor.noise > 0:
+        return
+    for k, fault in enumerate(result.script.faults):
+        if fault.kind == "stuck":
+            print(f"nudge sim: warning: faults.{k}: a stuck reading is found only on a noisy "
+                  "sensor, and this one has no noise (give the script a noise: to test it)",
+                  file=sys.stderr)
 
 
 def _rule_error(error) -> str:
@@ -111,6 +123,10 @@ def _summarise(result) -> None:
             how = "reflex" if event["reflex"] else "vote"
             print(f"  {event['t']:7.2f} s  {event['name']} {event['from']:.3f} -> "
                   f"{event['to']:.3f} ({event['agent']}, {how})")
+        elif event["kind"] == "sensor_fault":
+            print(f"  {event['t']:7.2f} s  sensor fault: {event['sensor']} {event['fault']}"
+                  + (f", from {event['t_start']:g} s" if event["state"] == "start" else
+                     f" ended ({event['reason']}) after {event['duration']:g} s"))
         elif event["kind"] in ("agent_fault", "reconfigure", "reconfigure_failed",
                                "impulse_not_fired"):
             detail = {k: v for k, v in event.items() if k not in ("t", "kind")}
