@@ -487,6 +487,7 @@ def _session(args, script, network, backend, log, recorder) -> int:
         print(f"nudge live: the run stopped: {error.render()}", file=sys.stderr, flush=True)
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
+    network.preprocessing.finish(sim_t)  # a sensor fault still under way ends here
     final = network.carttraj.traj
     log("end", {"t": sim_t, "shape": final.family, "reason": reason,
                 "params": {k: round(v, 6) for k, v in final.params.items()}})
