@@ -375,7 +375,7 @@ class MujocoBackend:
         self.osppos = OsPPosAgent(self.m, board, start, **gains)
         self.physics = PhysicsAgent(self.m, self.d, board, operator, start, seed=seed,
                                     noise=noise, faults=faults)
-        self.sensor_spec = self.physics.sensor_spec
+        self.sensor_spec, self.faults = self.physics.sensor_spec, self.physics.faults
         self.velos = VelosAgent(board)
         self.osslow = OsSlowAgent(self.m, board)
         # Prime, in data-flow order: state, slow terms, filter (at the raw twist), torque.

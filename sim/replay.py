@@ -135,6 +135,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
                                    script, seed)
     for task in getattr(plant, "tasks", lambda: [plant])():
         network.add_task(task.name, task.period, task.tick)
+    if _wrist_faults(script) and getattr(plant, "faults", None) is None:
+        raise ScriptError(f"faults: the {backend_name} backend injects no sensor faults")
     sensor = getattr(plant, "sensor_spec", None)  # what the plant declares of its sensor
     if trackball:
         device = TrackballDevice(network.board, operator, noise=script.noise / GAIN,

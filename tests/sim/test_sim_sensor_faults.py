@@ -201,3 +201,15 @@ def test_on_the_arm_the_push_still_moves_the_tool_while_the_sensor_lies(kind, ar
     assert tool == [r[:3] for r in arm_baseline.trace.rows if r[0] <= 1.6]
     z = [r[2] for r in tool]
     assert max(z) - min(z[:100]) > 0.0005  # the push lifted the tool (by 0.8 mm)
+
+
+def test_a_backend_that_cannot_inject_faults_refuses_them(monkeypatch):
+    """A plant of one's own (a benchmark's, say) that ignores `faults:` must not run as if
+    the sensor had failed and been fine."""
+    from nudge.sim import replay
+    from nudge.sim.kinematic import KinematicBackend
+
+    monkeypatch.setitem(replay.BACKENDS, "plain", lambda network, operator, script, seed:
+                        KinematicBackend(network.board, operator))
+    with pytest.raises(ScriptError, match="faults: the plain backend injects no sensor faults"):
+        run_script(script(fault("nan")), backend="plain")
