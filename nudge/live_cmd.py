@@ -63,7 +63,8 @@ KEY_DIRECTIONS = {KEY_RIGHT: (1.0, 0.0), KEY_LEFT: (-1.0, 0.0), KEY_UP: (0.0, 1.
 CAMERA_FRAMES = 10  # the first frames re-set the camera: the viewer resets it while starting
 HELP_LINE = ("double-click the arm, Ctrl+right-drag: nudge the tool; arrow keys: a 15 N "
              "nudge; Esc: stop")
-_PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed")
+_PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed",
+            "sensor_fault")
 
 _PROBE = "import sys, glfw\nok = glfw.init()\nglfw.terminate()\nsys.exit(0 if ok else 1)\n"
 
@@ -491,6 +492,7 @@ def _session(args, script, session) -> int:
         print(f"nudge live: the run stopped: {error.render()}", file=sys.stderr, flush=True)
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
+    network.preprocessing.finish(sim_t)  # a sensor fault still under way ends here
     final = network.carttraj.traj
     result = session.finish(sim_t, reason=reason)
     count = len(log.of_kind("impulse"))

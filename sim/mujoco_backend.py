@@ -36,7 +36,7 @@ its output at construction, so the first physics step already has a proper torqu
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -47,6 +47,7 @@ from nudge.runtime import keys
 from nudge.runtime.blackboard import Blackboard, Client, Entry
 from nudge.runtime.network import Network
 from nudge.runtime.reference import reference_at
+from nudge.runtime.sensor_health import DROPOUT_PERIODS, SensorSpec
 
 from .dynamics import MujocoDynamics
 from .joint_motion import JointServo, ReturnMove
@@ -75,6 +76,7 @@ from .opspace import (
     Velos,
 )
 from .protective import Mode, ProtectiveLimits, ProtectiveStop
+from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 from .wrist import WristSensor, apply_tool_force
 
 ARM_Q = "arm.q"  # joint angles [rad], (6,)
@@ -180,9 +182,10 @@ class PhysicsAgent:
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, board: Blackboard,
                  operator: ScriptedOperator,
                  start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
-                 seed: int = 0, noise: float = 0.0):
+                 seed: int = 0, noise: float = 0.0, faults: Sequence[Fault] = ()):
         """start: the reference at t = 0 (path coordinates), until carttraj writes one;
-        noise [N]: standard deviation of the Gaussian noise on each wrench axis."""
+        noise [N]: standard deviation of the Gaussian noise on each wrench axis; faults:
+        lies the published wrench tells (the arm still feels the operator's force)."""
         self.m, self.d = m, d
         self.period = m.opt.timestep  # [s]
         self.operator = operator
@@ -197,7 +200,11 @@ class PhysicsAgent:
         self.position = np.zeros(2)  # [m] tool tip, path coordinates, at `time`
         self.velocity = np.zeros(2)  # [m/s] its true (unfiltered) in-plane velocity
         self.applied = np.zeros(2)  # [N] operator force over the last step, path coordinates
-        self.wrench = np.zeros(2)  # [N] last published wrench (estimate + noise)
+        self.wrench = np.zeros(2)  # [N] the sensor's last estimate + noise (before faults)
+        # What the wrist sensor's maker would state, for preprocessing's health check. The
+        # estimate alone is exact to rounding, so only added noise makes it a noisy sensor.
+        self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
+        self.faults = SensorFaults(faults, self.sensor_spec) if faults else None
         self.external = np.zeros(6)  # [N, N m] extra force/torque on the tool (the viewer's)
         self.external_enabled = False  # set by whoever writes `external` (nudge live)
         # A person's in-plane force (fx, fz) [N] as a function of time, added to the
@@ -206,7 +213,7 @@ class PhysicsAgent:
         self._twist = np.zeros(6)
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
-        self.faults = 0  # non-finite steps undone (see `_undo_if_diverged`)
+        self.diverged = 0  # non-finite steps undone (see `_undo_if_diverged`)
         self._good_q = d.qpos.copy()
         self._bad_acc_warnings = 0
         mujoco.mj_forward(m, d)
@@ -239,9 +246,12 @@ class PhysicsAgent:
         self.client.set(ARM_TOOL_POSE, ToolPose(d.site_xpos[self.site].copy(),
                                                 d.site_xmat[self.site].reshape(3, 3).copy()))
         self.client.set(keys.EE_POSITION, self.position)
-        self.client.set(keys.WRENCH, self.wrench)
-        if self.faults:
-            self.client.set(ARM_FAULTS, self.faults)
+        reading = self.wrench if self.faults is None else self.faults.reading(self.time,
+                                                                              self.wrench)
+        if reading is not None:  # None: a dropout, nothing published
+            self.client.set(keys.WRENCH, reading)
+        if self.diverged:
+            self.client.set(ARM_FAULTS, self.diverged)
 
     def _undo_if_diverged(self) -> bool:
         """MuJoCo answers a non-finite or huge acceleration by resetting the whole arm to
@@ -257,7 +267,7 @@ class PhysicsAgent:
         d.qpos[:] = self._good_q
         mujoco.mj_forward(self.m, d)
         self._pushed = True  # the reset cleared xfrc_applied: rewrite it next step
-        self.faults += 1
+        self.diverged += 1
         return True
 
     def step(self) -> None:
@@ -368,6 +378,7 @@ class OsPPosAgent:
                               ARM_Q, ARM_QDOT, ARM_FAULTS],
             writes=[ARM_TORQUE, keys.HALT])
         self.reference = ReferenceReader(self.client, start)
+        self.stale = DROPOUT_PERIODS * m.opt.timestep  # [s] an older wrench is no reading
         gains.setdefault("friction", JointFriction.of_model(m))
         gains.setdefault("guard", JointLimitGuard.of_model(m))
         self.servo = OsPPos(torque_limits(m), dt=period, **gains)
@@ -388,11 +399,18 @@ class OsPPosAgent:
         if pose is None or twist is None or slow is None:
             return
         q, qdot = self.client.get(ARM_Q), self.client.get(ARM_QDOT)
-        wrench = self.client.get(keys.WRENCH)
-        force = math.hypot(wrench[0], wrench[1]) if wrench is not None else 0.0  # no numpy
-        if not math.isfinite(force):
-            force = 0.0  # a faulty reading is no force (preprocessing logs the fault)
-        self.servo.hold_integral = force > PUSH_SENSED
+        # The sensed force, from a valid reading only: a NaN or inf (hypot is then NaN or
+        # inf) or a stale wrench (a dropout) is no force; preprocessing logs the fault.
+        # Two floats: no numpy at 1 kHz.
+        entry = self.client.entry(keys.WRENCH)
+        force = math.hypot(entry.value[0], entry.value[1]) \
+            if entry is not None and t - entry.t <= self.stale else math.nan
+        valid = math.isfinite(force)
+        # Integrate only on a valid reading that says nobody pushes: an invalid one could
+        # hide a push, which the integral must not learn.
+        self.servo.hold_integral = entry is not None and not (valid and force <= PUSH_SENSED)
+        if not valid:
+            force = 0.0
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)
@@ -484,8 +502,9 @@ class MujocoBackend:
     name = "mujoco"
 
     def __init__(self, network: Network, operator: ScriptedOperator, *, seed: int = 0,
-                 noise: float = 0.0, **gains):
-        """noise [N] wrench noise std per axis; gains go to `OsPPosAgent` (and `OsPPos`)."""
+                 noise: float = 0.0, faults: Sequence[Fault] = (), **gains):
+        """noise [N] wrench noise std per axis; faults: injected into the published wrench
+        (sim/sensor_faults.py); gains go to `OsPPosAgent` (and `OsPPos`)."""
         board = network.board
         self.m = load_model()
         self.d = mujoco.MjData(self.m)
@@ -499,7 +518,8 @@ class MujocoBackend:
         mujoco.mj_fullM(self.m, self.d, inertia)
         self.osppos.joint.tune(np.diag(inertia).copy())  # joint-space damping, for the stop
         self.physics = PhysicsAgent(self.m, self.d, board, operator, start, seed=seed,
-                                    noise=noise)
+                                    noise=noise, faults=faults)
+        self.sensor_spec, self.faults = self.physics.sensor_spec, self.physics.faults
         self.velos = VelosAgent(board)
         self.osslow = OsSlowAgent(self.m, board)
         # Prime, in data-flow order: state, slow terms, filter (at the raw twist), torque.

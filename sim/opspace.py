@@ -356,4 +356,5 @@ class OscLoop:
                                       d.qpos, d.qvel)
         mujoco.mj_step2(m, d)
         # The sensor describes the step just taken (read before the next mj_step1).
-        self.servo.hold_integral = bool(np.linalg.norm(self.wrist.update(d)) > PUSH_SENSED)
+        # Held unless the reading says nobody pushes (a NaN reading says nothing).
+        self.servo.hold_integral = not np.linalg.norm(self.wrist.update(d)) <= PUSH_SENSED
