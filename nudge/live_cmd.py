@@ -64,7 +64,7 @@ CAMERA_FRAMES = 10  # the first frames re-set the camera: the viewer resets it w
 HELP_LINE = ("double-click the arm, Ctrl+right-drag: nudge the tool; arrow keys: a 15 N "
              "nudge; Esc: stop")
 _PRINTED = ("shape", "param", "impulse", "agent_fault", "reconfigure", "reconfigure_failed",
-            "sensor_fault")
+            "sensor_fault", "protective_stop", "resume", "blow", "token")
 
 _PROBE = "import sys, glfw\nok = glfw.init()\nglfw.terminate()\nsys.exit(0 if ok else 1)\n"
 

@@ -133,8 +133,17 @@ def _summarise(result) -> None:
             print(f"  {event['t']:7.2f} s  sensor fault: {event['sensor']} {event['fault']}"
                   + (f", from {event['t_start']:g} s" if event["state"] == "start" else
                      f" ended ({event['reason']}) after {event['duration']:g} s"))
+        elif event["kind"] == "protective_stop":
+            force = f", {event['force']:g} N" if event["force"] is not None else ""
+            print(f"  {event['t']:7.2f} s  protective stop: {event['cause']}{force}")
+        elif event["kind"] == "resume":
+            print(f"  {event['t']:7.2f} s  resumed after {event['stopped_for']:.2f} s "
+                  f"(largest force {event['peak_force']:g} N)")
+        elif event["kind"] == "blow":
+            print(f"  {event['t']:7.2f} s  blow: {event['peak']:g} N ({event['reason']}), "
+                  "not a nudge")
         elif event["kind"] in ("agent_fault", "reconfigure", "reconfigure_failed",
-                               "impulse_not_fired"):
+                               "impulse_not_fired", "token"):
             detail = {k: v for k, v in event.items() if k not in ("t", "kind")}
             print(f"  {event['t']:7.2f} s  {event['kind']} {detail}")
     impulses = len(events.of_kind("impulse"))

@@ -20,7 +20,7 @@ from enum import Enum
 
 import numpy as np
 
-__all__ = ["Impulse", "ImpulseDetector", "ImpulseWindow"]
+__all__ = ["Impulse", "ImpulseDetector", "ImpulseWindow", "ShortPush"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,16 @@ class ImpulseWindow:
         return float(self.t[0])
 
 
+@dataclass(frozen=True)
+class ShortPush:
+    """A push shorter than a nudge: dropped as an impulse, but a hard one is a blow."""
+
+    t_start: float  # [s]
+    t_end: float  # [s]
+    peak: float  # [N] largest |F|
+    point: tuple[float, float]  # [m] where it began
+
+
 class _State(Enum):
     IDLE = "idle"
     ACTIVE = "active"
@@ -83,7 +93,13 @@ class ImpulseDetector:
         self.max_duration = max_duration  # [s]
         self.reset()
 
+    def take_short(self) -> ShortPush | None:
+        """The latest push too short to be a nudge, once (None if none since the last call)."""
+        short, self.short = self.short, None
+        return short
+
     def reset(self) -> None:
+        self.short: ShortPush | None = None
         self._state = _State.IDLE
         self._samples: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self._below_since: float | None = None
@@ -147,6 +163,10 @@ class ImpulseDetector:
         self._state = _State.RELEASE if truncated else _State.IDLE
         self._samples, self._below_since = [], None
         if t_end - samples[0][0] < self.min_duration:
+            # too short for a nudge; kept for whoever reports blows (see `take_short`)
+            peak = max(float(np.hypot(s[1][0], s[1][1])) for s in samples)
+            self.short = ShortPush(samples[0][0], float(t_end), peak, tuple(
+                float(c) for c in samples[0][2]))
             return None
         t, f, p, v = (np.array(col, dtype=float) for col in zip(*samples, strict=True))
         before = np.array(self._velocity_before, dtype=float).reshape(2)

@@ -9,6 +9,8 @@ reading first (`SensorHealth`) and detects nothing from a faulty one.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import keys
@@ -20,6 +22,9 @@ from .records import ChangeRequests, ImpulseRecord
 from .sensor_health import FaultChange, SensorHealth, SensorSpec
 
 TRACKBALL = "trackball"  # raw trackball / 6-DOF mouse reading, for pretb
+# [N] a push too short to be a nudge is logged as a `blow` when its peak is above this: a
+# knock on the tool is worth knowing about, sensor noise (tenths of a newton) is not
+BLOW_FORCE = 10.0
 
 
 class CartTrajAgent:
@@ -105,10 +110,11 @@ class PreprocessingAgent:
         self.pre = preprocessor or ForcePreprocessor()
         self.source_key = source_key
         self.client = board.client(
-            name, reads=[source_key, keys.EE_POSITION, keys.EE_VELOCITY, keys.PATH],
+            name, reads=[source_key, keys.EE_POSITION, keys.EE_VELOCITY, keys.PATH, keys.HALT],
             writes=[keys.IMPULSE])
         self.count = 0
         self.health = SensorHealth(sensor)
+        self._halted_at = -math.inf  # [s] the latest tick the plant was in a protective stop
 
     @property
     def sensor(self) -> SensorSpec:
@@ -133,15 +139,24 @@ class PreprocessingAgent:
         if position is None or path is None:
             return
         velocity = self.client.get(keys.EE_VELOCITY)
+        if self.client.get(keys.HALT):
+            self._halted_at = t
         impulse = self.pre.update(t, reading, position,
                                   velocity if velocity is not None else np.zeros(2), path)
         if impulse is None:
+            short = self.pre.detector.take_short()
+            if short is not None and short.peak >= BLOW_FORCE:
+                self._blow(short.t_start, short.t_end, short.point, short.peak, "too short")
             return
         if impulse.truncated:  # longer than a nudge: a hand resting on the tool, or leaning
             self.client.emit("lean", t=round(impulse.t_end, 6),
                              t_start=round(impulse.t_start, 6),
                              point=[round(v, 6) for v in impulse.point],
                              magnitude=round(impulse.magnitude, 4))
+            return
+        if self._halted_at >= impulse.t_start:  # the arm stopped protectively: no nudge
+            self._blow(impulse.t_start, impulse.t_end, impulse.point, impulse.peak,
+                       "protective stop")
             return
         self.count += 1
         record = ImpulseRecord(self.count, impulse.t_start, impulse.t_end, impulse.point,
@@ -156,6 +171,13 @@ class PreprocessingAgent:
                          duration=round(record.duration, 4),
                          features={k: (round(v, 6) if isinstance(v, float) else v)
                                    for k, v in record.features.items()})
+
+    def _blow(self, t_start: float, t_end: float, point, peak: float, reason: str) -> None:
+        """A push that is no nudge but worth a line in the log: too short, or so hard that
+        the arm stopped protectively (then it is never read as a gesture)."""
+        self.client.emit("blow", t=round(t_end, 6), t_start=round(t_start, 6),
+                         point=[round(float(v), 6) for v in point], peak=round(peak, 3),
+                         reason=reason)
 
     def finish(self, t: float) -> None:
         """The run ends at t [s]: a fault still under way is logged as ended there."""

@@ -456,7 +456,8 @@ class OsPPosAgent:
                                  at_rest=not moving) is Mode.STOPPED:
                 if not supervisor.released:  # pushed: resist, within the motors' torque
                     self._hold_q = self._stop_q
-                elif self._hold_q is self._stop_q or float(np.abs(qdot).max()) > COASTING:
+                elif self._hold_q is None or self._hold_q is self._stop_q \
+                        or float(np.abs(qdot).max()) > COASTING:
                     # let go: hold where the push left the arm, not springing back at the
                     # person; an arm still coasting from a blow is braked, then held
                     self._hold_q = q.copy()

@@ -26,11 +26,12 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from nudge.runtime.sensor_health import RATED_RANGE, SensorSpec
+from nudge.runtime.sensor_health import SensorSpec
 
-# The simulated wrist sensor's rating, per in-plane component [N]: a plausible wrist F/T
-# sensor's (ATI Gamma SI-130-10, Fx and Fy), well above any nudge (the examples' reach 25 N).
-WRIST_RANGE = RATED_RANGE
+# The simulated wrist sensor's rating, per in-plane component [N]: an ATI Delta SI-660-60's
+# Fx and Fy. Far above any nudge (the examples' reach 25 N), and above the arm's protective
+# stop (150 N, sim/protective.py), which has to sense a hard push to stop for it.
+WRIST_RANGE = 660.0
 MIN_DURATION = 0.01  # [s] five samples at 500 Hz: a shorter dropout is no more than jitter
 AXES = {"x": (0,), "z": (1,), None: None}  # None: every component
 

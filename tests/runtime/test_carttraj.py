@@ -197,3 +197,38 @@ def test_the_one_time_fast_path_equals_the_vectorised_reference():
         np.testing.assert_allclose([s[0] for s in singles], vp, atol=1e-12)
         np.testing.assert_allclose([s[1] for s in singles], vv, atol=1e-12)
         np.testing.assert_allclose([s[2] for s in singles], va, atol=1e-9)
+
+
+def test_a_halt_stops_the_reference_and_the_release_ramps_it_back():
+    """A protective stop halts the path where it is, at once (the arm is being stopped
+    anyway); after the release the reference sets off again smoothly (no jump in position or
+    velocity) and then runs at lap speed."""
+    traj = CartTraj("rectangle", period=8.0)
+    ts = np.arange(0.0, 1.0, 0.001)
+    before = [traj.reference_floats(t) for t in ts]
+    traj.halt(1.0)
+    held = [traj.reference_floats(t) for t in np.arange(1.0, 3.0, 0.001)]
+    assert all(p == held[0][0] and v == (0.0, 0.0) for p, v, _ in held)
+    assert np.allclose(held[0][0], traj.reference_floats(1.0)[0])
+    traj.release(3.0)
+    after = [traj.reference_floats(t) for t in np.arange(3.0, 5.0, 0.001)]
+    assert np.linalg.norm(np.subtract(held[0][0], before[-1][0])) < 0.2 * 0.002
+    p = np.array([r[0] for r in held[-1:] + after])
+    v = np.array([r[1] for r in held[-1:] + after])
+    assert_smooth(p, v)
+    speed = np.linalg.norm(v[-1000:], axis=1)
+    assert speed.min() == pytest.approx(traj.lap.speed, rel=1e-6)  # the ramp is over
+    ramp = np.linalg.norm(np.array([r[1] for r in after[:500]]), axis=1)
+    assert np.all(np.diff(ramp) >= -1e-12) and ramp[0] < 1e-3  # rises from standing
+
+
+def test_a_change_asked_for_during_a_halt_waits_for_the_release():
+    traj = CartTraj("rectangle", period=8.0)
+    traj.halt(0.5)
+    traj.set_path(1.0, family="triangle")
+    assert traj.reference_floats(2.0) == traj.reference_floats(1.0)  # still standing
+    traj.release(2.0)
+    p = np.array([traj.reference_floats(t)[0] for t in np.arange(2.0, 6.0, 0.001)])
+    v = np.array([traj.reference_floats(t)[1] for t in np.arange(2.0, 6.0, 0.001)])
+    assert_smooth(p, v)
+    assert traj.family == "triangle"
