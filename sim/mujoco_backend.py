@@ -99,6 +99,9 @@ AT_REST = 0.05  # [rad/s] no joint faster than this: the arm has come to rest
 COASTING = 0.5  # [rad/s] a joint faster than this after the push is braked before the hold
 RETURN_LAG = 0.01  # [m] a tool this far behind its way back makes the plan wait for it
 SLOW_PERIOD = 0.01  # [s] osslow, 100 Hz
+_BAD_QPOS, _BAD_QVEL, _BAD_QACC = (int(w) for w in (
+    mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC))
 SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
 VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
 
@@ -215,7 +218,7 @@ class PhysicsAgent:
         self._pushed = True  # clear xfrc_applied on the first step
         self.diverged = 0  # non-finite steps undone (see `_undo_if_diverged`)
         self._good_q = d.qpos.copy()
-        self._bad_acc_warnings = 0
+        self._bad_warnings = 0
         mujoco.mj_forward(m, d)
         self._read_tip()
 
@@ -254,18 +257,18 @@ class PhysicsAgent:
             self.client.set(ARM_FAULTS, self.diverged)
 
     def _undo_if_diverged(self) -> bool:
-        """MuJoCo answers a non-finite or huge acceleration by resetting the whole arm to
-        q = 0 (a jump of most of a metre); a non-finite state would freeze it. Either way
-        this puts the arm back where it was before the step, at rest, and counts a fault
-        for the servo's protective stop."""
-        d = self.d
-        warned = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if warned == self._bad_acc_warnings and math.isfinite(d.qpos.sum() + d.qvel.sum()):
+        """MuJoCo answers a non-finite or huge position, velocity or acceleration by
+        resetting the whole arm to q = 0 (a jump of most of a metre), and counts a warning.
+        This puts the arm back where it was before the step, at rest, and counts a fault for
+        the servo's protective stop. Three integers a step: no array is scanned."""
+        d, w = self.d, self.d.warning
+        warned = w[_BAD_QPOS].number + w[_BAD_QVEL].number + w[_BAD_QACC].number
+        if warned == self._bad_warnings:
             return False
-        self._bad_acc_warnings = warned
-        mujoco.mj_resetData(self.m, d)
+        mujoco.mj_resetData(self.m, d)  # (which also clears the warnings)
         d.qpos[:] = self._good_q
         mujoco.mj_forward(self.m, d)
+        self._bad_warnings = w[_BAD_QPOS].number + w[_BAD_QVEL].number + w[_BAD_QACC].number
         self._pushed = True  # the reset cleared xfrc_applied: rewrite it next step
         self.diverged += 1
         return True
@@ -293,13 +296,15 @@ class PhysicsAgent:
             self._pushed = pushed
         self._good_q[:] = d.qpos
         mujoco.mj_step2(m, d)
-        self._undo_if_diverged()  # the sensor then reads the restored arm, at rest
+        diverged = self._undo_if_diverged()  # MuJoCo's acceleration check, in mj_step2
         wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         if self.noise:
             wrench += self.rng.normal(0.0, self.noise, 2)
         self.wrench = wrench
         self.steps += 1
         mujoco.mj_step1(m, d)  # positions and velocities of the new state
+        if not diverged and self._undo_if_diverged():  # its position and velocity checks
+            self.wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         self._read_tip()
 
     def tick(self, t: float) -> None:

@@ -169,12 +169,21 @@ class JointLimitGuard:
         return cls(m.jnt_range[:, 0].copy(), m.jnt_range[:, 1].copy(), stiffness,
                    0.05 * stiffness, margin)
 
+    def __post_init__(self) -> None:
+        # the zones' inner edges as floats: the usual check is six comparisons, no numpy
+        object.__setattr__(self, "_edges", tuple(zip(
+            (self.low + self.margin).tolist(), (self.high - self.margin).tolist(),
+            strict=True)))
+
     def add_torque(self, q: np.ndarray, qdot: np.ndarray, tau: np.ndarray) -> bool:
         """tau += the guard's torque at (q, qdot), in place; whether any joint is in a zone."""
+        for angle, (low_edge, high_edge) in zip(q.tolist(), self._edges):  # noqa: B905
+            if angle < low_edge or angle > high_edge:
+                break
+        else:
+            return False  # the usual case at 1 kHz: nothing to add
         near_low = self.low + self.margin - q  # > 0 inside the lower zone
         near_high = q - (self.high - self.margin)  # > 0 inside the upper zone
-        if near_low.max() <= 0.0 and near_high.max() <= 0.0:
-            return False  # the usual case at 1 kHz: nothing to add
         low, high = near_low > 0.0, near_high > 0.0
         push = self.stiffness * (np.where(low, near_low, 0.0) - np.where(high, near_high, 0.0))
         toward = (low & (qdot < 0.0)) | (high & (qdot > 0.0))
