@@ -61,14 +61,20 @@ def run(args: argparse.Namespace) -> int:
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 2
+    return conclude("sim", args, result, signals)
+
+
+def conclude(command: str, args: argparse.Namespace, result, signals: Signals) -> int:
+    """After a run: its warnings and summary, then the run folder (streamed during the run,
+    put in place now) whatever ended it; the exit code says how it ended."""
     for event in result.events.of_kind("adjusted"):  # used, but not as the script said
-        print(f"nudge sim: warning: {event['field']} {event['asked']:g} is adjusted to "
-              f"{event['used']:g}: {event['reason']}", file=sys.stderr)
+        print(f"nudge {command}: warning: {event['field']} {event['asked']:g} is adjusted "
+              f"to {event['used']:g}: {event['reason']}", file=sys.stderr)
     _warn_undetectable(result)
     _summarise(result)
     if result.interrupted:  # keep what was simulated: a well-formed run folder, cut short
         end = result.events.of_kind("end")[-1]["t"]
-        print(f"nudge sim: interrupted at {end:g} s", file=sys.stderr)
+        print(f"nudge {command}: interrupted at {end:g} s", file=sys.stderr)
         if args.out is not None:
             result.write(args.out)
             print(f"wrote the run so far to {args.out / 'events.jsonl'} and "
@@ -79,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         print(_rule_error(result.error), file=sys.stderr)
     elif result.fault is not None:  # the plant failed: a bug of ours, but the run is kept
         end = result.events.of_kind("end")[-1]["t"]
-        print(f"nudge sim: internal error: the run stopped at {end:g} s: "
+        print(f"nudge {command}: internal error: the run stopped at {end:g} s: "
               f"{type(result.fault).__name__}: {result.fault}", file=sys.stderr)
     if stopped:
         if args.out is not None:
@@ -88,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
                   f"{args.out / 'trace.csv'}", file=sys.stderr)
         return 1 if result.error is not None else 3
     if args.out is not None:
-        return write("sim", args.out, result.write, plot=not args.no_plot)
+        return write(command, args.out, result.write, plot=not args.no_plot)
     return 0
 
 

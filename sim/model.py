@@ -21,6 +21,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from nudge.runtime.plane import DEFAULT_FRAME
+
 MODEL_PATH: Path = Path(__file__).resolve().parent / "assets" / "puma560" / "puma560.xml"
 
 JOINT_NAMES: tuple[str, ...] = ("j1", "j2", "j3", "j4", "j5", "j6")
@@ -30,10 +32,11 @@ TOOL_TIP_SITE = "tool_tip"  # the operational point
 FORCE_SENSOR = "wrist_force"
 TORQUE_SENSOR = "wrist_torque"
 
-# Path plane: origin [m] in world, in-plane axes and normal (unit vectors, world frame).
-PATH_ORIGIN = np.array([0.50, 0.0, 0.65])
-PATH_X_AXIS = np.array([0.0, 1.0, 0.0])  # operator's right
-PATH_Z_AXIS = np.array([0.0, 0.0, 1.0])  # up
+# Path plane: origin [m] in world, in-plane axes and normal (unit vectors, world frame); the
+# runtime's default frame (nudge.runtime.plane), which an embedding may replace.
+PATH_ORIGIN = np.array(DEFAULT_FRAME.origin)
+PATH_X_AXIS = np.array(DEFAULT_FRAME.x_axis)  # operator's right
+PATH_Z_AXIS = np.array(DEFAULT_FRAME.z_axis)  # up
 PATH_NORMAL = np.cross(PATH_X_AXIS, PATH_Z_AXIS)  # world +x, from robot towards operator
 PATH_BOX = (0.40, 0.30)  # biggest path bounding box, width x height [m], centred on origin
 

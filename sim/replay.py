@@ -18,6 +18,7 @@ from nudge.dsl.model import Program
 from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj
+from nudge.runtime.engine import start_network
 from nudge.runtime.network import Network
 from nudge.runtime.paths import FamilyCatalog, RuleRuntimeError
 from nudge.runtime.preprocessing import TrackballPreprocessor
@@ -110,14 +111,15 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
              seed: int | None = None, rules: Path | None = None,
              observe: Callable[[str, dict], None] | None = None, operator=None,
              record: bool = True, program: Program | None = None, out: Path | None = None,
-             **start_fields) -> Session:
+             plant: Callable | None = None, **start_fields) -> Session:
     """Build everything a run needs. `observe` sees every event after it is logged (the live
     viewer prints some); `operator` replaces the script's impulses (the benchmark's
     performers, which watch the run: they are given the session's `traj` to look at);
     `record=False` keeps no trace; `program` is an already loaded rule program (then
     `rules` only names where it came from); `out` streams the run's files as it goes (see
-    `RunStream`; nothing is made there until the run is built); `start_fields` are added to
-    the `start` event."""
+    `RunStream`; nothing is made there until the run is built); `plant(network, operator,
+    script, seed)` builds a plant of the caller's (`backend` then only names it: the log of
+    `nudge replay`); `start_fields` are added to the `start` event."""
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
     if program is None:
@@ -129,7 +131,6 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     start = script.start
     catalog = FamilyCatalog(program)
     _check_start(script, catalog)
-    traj = CartTraj(start.shape, catalog=catalog, period=script.period, **start.params)
     events = EventLog()
 
     def on_event(kind: str, fields: dict) -> None:
@@ -139,13 +140,14 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
 
     operator = ScriptedOperator(script.impulses) if operator is None else operator
     trackball = script.input == "trackball"
-    network = Network(program, start_shape=start.shape, traj=traj, jitter=script.jitter,
-                      seed=seed, on_event=on_event,
-                      preprocessor=TrackballPreprocessor(gain=GAIN) if trackball else None,
-                      input_key=TRACKBALL if trackball else keys.WRENCH)
+    network, traj = start_network(
+        program, start=start.shape, period=script.period, params=start.params, seed=seed,
+        jitter=script.jitter, on_event=on_event,
+        preprocessor=TrackballPreprocessor(gain=GAIN) if trackball else None,
+        input_key=TRACKBALL if trackball else keys.WRENCH)
     # With a trackball the hand is on the device, not on the tool: the plant feels nothing.
-    plant = BACKENDS[backend_name](network, ScriptedOperator(()) if trackball else operator,
-                                   script, seed)
+    plant = (plant or BACKENDS[backend_name])(
+        network, ScriptedOperator(()) if trackball else operator, script, seed)
     for task in getattr(plant, "tasks", lambda: [plant])():
         network.add_task(task.name, task.period, task.tick)
     if _wrist_faults(script) and getattr(plant, "faults", None) is None:
@@ -228,11 +230,12 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
 
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
                seed: int | None = None, rules: Path | None = None,
-               out: Path | None = None) -> RunResult:
+               out: Path | None = None, plant: Callable | None = None) -> RunResult:
     """Run the script for its duration. With `out`, the run streams to disk as it goes and
     `RunResult.write(out)` puts it in place. A run cut short (a rule error, Ctrl+C, a fault
     of the plant) still ends with an `end` event saying why, and keeps what it recorded."""
-    session = assemble(script, base=base, backend=backend, seed=seed, rules=rules, out=out)
+    session = assemble(script, base=base, backend=backend, seed=seed, rules=rules, out=out,
+                       plant=plant)
     try:
         session.network.run_until(script.duration)
     except RuleRuntimeError as error:

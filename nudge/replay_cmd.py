@@ -1,0 +1,119 @@
+"""`nudge replay LOG.csv`: run the network over a recorded force/torque log."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from nudge.arguments import seed
+from nudge.dsl import NudgeError
+from nudge.run_folders import Signals, refused
+
+HELP = "run the network over a recorded force/torque log and record what it decided"
+
+EPILOG = """\
+LOG is a CSV file with a header: t [s]; the force on the tool [N] as fx, fy, fz (world) or
+fx, fz (path plane); the tool tip's position [m] as px, py, pz (world) or x, z (path plane);
+optionally its velocity as vx, vy, vz or vx, vz. A nudge run's trace.csv is one: replayed
+from its run folder, the start (shape, parameters, period, rules) is read from the run's
+events.jsonl. See docs/engine.md."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = EPILOG
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.add_argument("log", type=Path, help="the force/torque log (CSV)")
+    parser.add_argument("--start", default=None, metavar="SHAPE",
+                        help="the family the robot was on (default: the run's, beside LOG)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="a starting parameter [SI], e.g. width=0.3 (repeatable)")
+    parser.add_argument("--period", type=float, default=None, help="lap time [s] (default 8)")
+    parser.add_argument("--rules", type=Path, default=None, help="folder of rule files")
+    parser.add_argument("--origin", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                        help="the path plane's origin in the log's world frame [m]")
+    parser.add_argument("--x-axis", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                        help="the plane's x axis (the operator's right), a unit vector")
+    parser.add_argument("--z-axis", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                        help="the plane's z axis (up), a unit vector")
+    parser.add_argument("--seed", type=seed, default=0, help="of the agents' jitter (none)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder for events.jsonl, trace.csv and figure.png")
+    parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
+    parser.add_argument("--force", action="store_true",
+                        help="write into --out even if it holds another run or other files")
+
+
+def run(args: argparse.Namespace) -> int:
+    from nudge.runtime.paths import RuleRuntimeError
+    from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
+    from nudge.sim.log_replay import LogError, LogPlant, read_log, run_start
+    from nudge.sim.replay import run_script
+    from nudge.sim.script import Script, ScriptError, Start
+
+    from .sim_cmd import _rule_error, conclude
+
+    if not args.log.is_file():
+        print(f"nudge replay: {args.log}: no such file", file=sys.stderr)
+        return 2
+    try:
+        frame = PlaneFrame(tuple(args.origin or DEFAULT_FRAME.origin),
+                           tuple(args.x_axis or DEFAULT_FRAME.x_axis),
+                           tuple(args.z_axis or DEFAULT_FRAME.z_axis))
+        log = read_log(args.log, frame=frame)
+        params = _params(args.param)
+    except (LogError, ValueError) as error:
+        print(f"nudge replay: {error}", file=sys.stderr)
+        return 1
+    recorded = run_start(args.log) or {}
+    shape = args.start or recorded.get("shape")
+    if shape is None:
+        print(f"nudge replay: {args.log}: no run beside it says which family the robot was "
+              "on; give --start SHAPE (and --param, --period as they were)", file=sys.stderr)
+        return 2
+    if args.start is None:
+        params = {**recorded.get("params", {}), **params}
+    rules = args.rules
+    if rules is None and recorded.get("rules", "shipped") != "shipped" and args.start is None:
+        rules = Path(recorded["rules"])
+    try:
+        script = Script(start=Start(shape=shape, **params),
+                        period=args.period or recorded.get("period", 8.0),
+                        duration=log.duration, seed=args.seed)
+    except ValueError as error:  # pydantic's, naming the option's field
+        print(f"nudge replay: {ScriptError(str(error))}", file=sys.stderr)
+        return 1
+    script._source = str(args.log)
+    if refused("replay", args.out, script.source, force=args.force):
+        return 2
+    signals = Signals()
+    try:
+        with signals:
+            result = run_script(script, backend="replay", rules=rules, out=args.out,
+                                plant=lambda network, operator, s, seed: LogPlant(
+                                    network.board, log))
+    except NudgeError as error:
+        for diagnostic in error.diagnostics:
+            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        return 1
+    except ScriptError as error:
+        print(f"nudge replay: {error}", file=sys.stderr)
+        return 1
+    except RuleRuntimeError as error:
+        print(_rule_error(error).replace("nudge sim", "nudge replay"), file=sys.stderr)
+        return 1
+    return conclude("replay", args, result, signals)
+
+
+def _params(given: list[str]) -> dict[str, float]:
+    params = {}
+    for item in given:
+        name, sep, value = item.partition("=")
+        try:
+            params[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--param {item!r}: write NAME=VALUE with a number in SI units, "
+                             "e.g. width=0.3") from None
+        if not sep or not name.strip():
+            raise ValueError(f"--param {item!r}: write NAME=VALUE, e.g. width=0.3")
+    return params
