@@ -1,24 +1,30 @@
 """Warnings about a checked program: gaps, dead rules and dead definitions.
 
-These need values, not just names, so they run on the checked `Program`. A rule that can never
-fire is found numerically: its condition is evaluated by the compiled numpy path on a grid
-built from every breakpoint of the sets it reads (plus the midpoints between them, where a
-piecewise-linear membership takes its interior values), and on every crisp value.
+These need values, not just names, so they run on the checked `Program`. Whether a rule can
+ever fire (W202) is decided, not sampled: every membership is linear (a gaussian monotone)
+between the grid points of `_grid`, so each test's class (0, between, 1) is constant there,
+the class of a condition follows from its tests' classes, and a feature tested only once can
+take any of its classes independently of the rest. Only features tested more than once are
+enumerated, within `SAMPLE_BUDGET` combinations; past that nothing is claimed. So the cost
+does not grow with the number of features a rule reads, and W202 is never said falsely.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from pathlib import Path
 
 import numpy as np
 
 from . import ast
-from .compiler import condition_function
 from .diagnostics import Diagnostic
+from .fuzzy import HEDGES
 from .model import Agent, Feature, Program
 
-GRID_LIMIT = 200_000  # larger products are sampled (seeded) rather than enumerated
+# Most combinations the W202 check enumerates for one rule (of the sample points of the
+# features it tests more than once); beyond that it claims nothing. See `_can_fire`.
+SAMPLE_BUDGET = 200_000
 COVERAGE_SAMPLES = 2001
 
 
@@ -88,6 +94,9 @@ def _display_scale(feature: Feature) -> float:
 
 
 def _grid(feature: Feature) -> np.ndarray:
+    """Every place a membership of `feature` can change slope or jump, and the midpoints
+    between them: on each open stretch between two such places every membership is linear
+    (or, for a gaussian, monotone), so these points see everything the sets can do."""
     if feature.categorical:
         return np.array(feature.values)
     lo, hi = feature.domain
@@ -98,32 +107,204 @@ def _grid(feature: Feature) -> np.ndarray:
                 p = lo + (p - lo) % feature.period
             if lo <= p <= hi:
                 points.add(p)
+        if feature.period is not None:
+            # Half a turn from its centre a set's wrapped membership jumps: sample the seam
+            # and a hair before it, so that both sides' values are seen.
+            seam = lo + (fuzzy_set.membership.centre + feature.period / 2.0 - lo) % feature.period
+            hair = feature.period * 1e-9
+            points.update((seam, seam - hair if seam > lo else hi - hair))
     ordered = sorted(points)
     mids = [(a + b) / 2.0 for a, b in itertools.pairwise(ordered)]
     return np.array(sorted(ordered + mids))
 
 
-def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
-    out = []
-    rng = np.random.default_rng(0)
-    for rule in agent.rules:
-        names = list(dict.fromkeys(t.feature.text for t in ast.walk_tests(rule.condition)))
-        grids = [_grid(features[name]) for name in names]
-        size = int(np.prod([len(g) for g in grids]))
-        if size <= GRID_LIMIT:
-            mesh = np.meshgrid(*grids, indexing="ij")
-            batch = {n: m.ravel() for n, m in zip(names, mesh, strict=True)}
+# Three truth classes of a membership value: 0, strictly between, 1; a set of them is a mask.
+_ZERO, _SOME, _ONE = 1, 2, 4
+_TOLERANCE = 1e-9  # rounding in the formulas: (b - a) * (1 / (b - a)) need not be exactly 1
+
+
+def _mask_table(rank_op) -> np.ndarray:
+    """How a binary operator acts on masks, from how it acts on the classes (ranked 0, 1, 2).
+
+    Both logics agree on classes: min and the product are 0 when either side is, 1 when both
+    are; max and the probabilistic sum are 1 when either side is, 0 when both are."""
+    table = np.zeros((8, 8), dtype=np.uint8)
+    for a in range(8):
+        for b in range(8):
+            for i in range(3):
+                for j in range(3):
+                    if a >> i & 1 and b >> j & 1:
+                        table[a, b] |= 1 << rank_op(i, j)
+    return table
+
+
+_AND = _mask_table(min)
+_OR = _mask_table(max)
+_NOT = np.array([sum(1 << (2 - i) for i in range(3) if m >> i & 1) for m in range(8)],
+                dtype=np.uint8)
+
+
+def _classes(values: np.ndarray) -> np.ndarray:
+    """The class bit of every membership value."""
+    return np.where(values <= _TOLERANCE, _ZERO,
+                    np.where(values >= 1.0 - _TOLERANCE, _ONE, _SOME)).astype(np.uint8)
+
+
+class _RuleSpace:
+    """The values every test of one rule takes at the sample points of its feature.
+
+    A feature tested once varies independently of every other test, so only the features
+    tested more than once (`shared`) are enumerated; the others enter as everything their one
+    test can be. This keeps the work independent of how many features a rule reads."""
+
+    def __init__(self, condition: ast.Condition, features: dict[str, Feature]):
+        self.tests = list(ast.walk_tests(condition))
+        self.names = list(dict.fromkeys(t.feature.text for t in self.tests))
+        grids = {name: _grid(features[name]) for name in self.names}
+        self.values: dict[int, np.ndarray] = {}  # id(test) -> its value at each grid point
+        for test in self.tests:
+            self.values[id(test)] = _test_values(test, features[test.feature.text],
+                                                 grids[test.feature.text])
+        counts: dict[str, int] = {}
+        for test in self.tests:
+            counts[test.feature.text] = counts.get(test.feature.text, 0) + 1
+        self.shared = [name for name in self.names if counts[name] > 1]
+        self.categorical = {name: features[name].categorical for name in self.names}
+
+    def of(self, name: str) -> list[ast.Test]:
+        return [t for t in self.tests if t.feature.text == name]
+
+
+def _test_values(test: ast.Test, feature: Feature, grid: np.ndarray) -> np.ndarray:
+    """What the compiled condition computes for this one test at each grid point."""
+    if feature.categorical:
+        mu = (grid == test.set.text).astype(float)
+    else:
+        mu = np.asarray(feature.sets[test.set.text].membership(grid), dtype=float)
+        for hedge in test.hedges:
+            mu = mu ** HEDGES[hedge.text]
+    return 1.0 - mu if test.negated else mu
+
+
+def _combinations(counts: list[int]) -> np.ndarray | None:
+    """Every combination of one index per axis, as rows; None when more than the budget."""
+    if math.prod(counts) > SAMPLE_BUDGET:
+        return None
+    if not counts:
+        return np.zeros((1, 0), dtype=np.intp)
+    mesh = np.meshgrid(*[np.arange(n) for n in counts], indexing="ij")
+    return np.stack([m.ravel() for m in mesh], axis=1)
+
+
+def _can_fire(condition: ast.Condition, space: _RuleSpace) -> bool | None:
+    """Whether the condition is above 0 for some values of its features; None when that
+    cannot be decided within the budget (then nothing is claimed).
+
+    Exact, not sampled: whether a condition is 0, 1 or in between follows from the same of
+    each test (for either logic), each test's class is constant between grid points, and the
+    shared features are enumerated over every distinct combination of their tests' classes."""
+    leaves: dict[int, np.ndarray] = {}
+    axes: list[tuple[str, np.ndarray]] = []  # shared feature -> its distinct class rows
+    for name in space.shared:
+        tests = space.of(name)
+        rows = np.stack([_classes(space.values[id(t)]) for t in tests], axis=1)
+        axes.append((name, np.unique(rows, axis=0)))
+    combos = _combinations([len(rows) for _, rows in axes])
+    if combos is None:
+        return None
+    for column, (name, rows) in enumerate(axes):
+        for k, test in enumerate(space.of(name)):
+            leaves[id(test)] = rows[combos[:, column], k]
+    for test in space.tests:
+        if id(test) not in leaves:  # tested once: any class its values take
+            leaves[id(test)] = np.bitwise_or.reduce(_classes(space.values[id(test)]))
+    mask = _mask(condition, leaves)
+    return bool(np.any(np.asarray(mask) & (_SOME | _ONE)))
+
+
+def _mask(node: ast.Condition, leaves: dict[int, np.ndarray]):
+    if isinstance(node, ast.Test):
+        return leaves[id(node)]
+    if isinstance(node, ast.Not):
+        return _NOT[_mask(node.operand, leaves)]
+    table = _AND if isinstance(node, ast.And) else _OR
+    result = _mask(node.operands[0], leaves)
+    for operand in node.operands[1:]:
+        result = table[result, _mask(operand, leaves)]
+    return result
+
+
+def _peak_bound(condition: ast.Condition, space: _RuleSpace, logic: str) -> float | None:
+    """An upper bound of the condition over all feature values (exact when no feature is
+    tested twice); None when it cannot be had within the budget.
+
+    Interval arithmetic: between two neighbouring grid points every test is monotone, so its
+    range there lies between its two end values; every operator is monotone in each operand.
+    Features tested once contribute their whole range; shared ones are enumerated by stretch."""
+    bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    axes: list[str] = []
+    for name in space.shared:
+        axes.append(name)
+    counts = []
+    for name in axes:
+        n = len(space.values[id(space.of(name)[0])])
+        counts.append(n if space.categorical[name] else n - 1)
+    combos = _combinations(counts)
+    if combos is None:
+        return None
+    for column, name in enumerate(axes):
+        index = combos[:, column]
+        for test in space.of(name):
+            v = space.values[id(test)]
+            if space.categorical[name]:
+                bounds[id(test)] = (v[index], v[index])
+            else:
+                a, b = v[index], v[index + 1]
+                bounds[id(test)] = (np.minimum(a, b), np.maximum(a, b))
+    for test in space.tests:
+        if id(test) not in bounds:
+            v = space.values[id(test)]
+            bounds[id(test)] = (np.min(v), np.max(v))
+    return float(np.max(_interval(condition, bounds, logic)[1]))
+
+
+def _interval(node: ast.Condition, bounds, logic: str):
+    if isinstance(node, ast.Test):
+        return bounds[id(node)]
+    if isinstance(node, ast.Not):
+        lo, hi = _interval(node.operand, bounds, logic)
+        return 1.0 - hi, 1.0 - lo
+    conjunction = isinstance(node, ast.And)
+    lo, hi = _interval(node.operands[0], bounds, logic)
+    for operand in node.operands[1:]:
+        lo2, hi2 = _interval(operand, bounds, logic)
+        if logic == "min_max":
+            fold = np.minimum if conjunction else np.maximum
+            lo, hi = fold(lo, lo2), fold(hi, hi2)
+        elif conjunction:
+            lo, hi = lo * lo2, hi * hi2
         else:
-            batch = {n: rng.choice(g, GRID_LIMIT) for n, g in zip(names, grids, strict=True)}
-        peak = float(np.max(condition_function(rule.condition, features, agent.logic)(batch)))
-        if peak <= 1e-12:
+            lo, hi = lo + lo2 - lo * lo2, hi + hi2 - hi * hi2
+    return lo, hi
+
+
+def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
+    """W202 only when it is proved: a rule that may fire, or that cannot be decided within
+    the budget, is never reported."""
+    out = []
+    for rule in agent.rules:
+        space = _RuleSpace(rule.condition, features)
+        fires = _can_fire(rule.condition, space)
+        if fires is False:
             out.append(Diagnostic("W202", f"{rule.kind} '{rule.label}' can never fire: its "
-                                  f"condition is 0 for every value of {', '.join(names)}",
+                                  f"condition is 0 for every value of {', '.join(space.names)}",
                                   rule.decl.span))
-        elif rule.reflex is not None and peak < agent.reflex_level:
-            out.append(Diagnostic("W202", f"reflex '{rule.label}' can never fire: its condition "
-                                  f"peaks at {peak:.2f}, below the reflex level "
-                                  f"{agent.reflex_level:g}", rule.decl.span))
+        elif fires and rule.reflex is not None:
+            peak = _peak_bound(rule.condition, space, agent.logic)
+            if peak is not None and peak < agent.reflex_level - _TOLERANCE:
+                out.append(Diagnostic("W202", f"reflex '{rule.label}' can never fire: its "
+                                      f"condition is at most {peak:.2f}, below the reflex "
+                                      f"level {agent.reflex_level:g}", rule.decl.span))
     return out
 
 
