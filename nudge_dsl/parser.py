@@ -459,6 +459,9 @@ class _ToAst(Transformer):
         return ast.AgentDecl(kind, self._name(name), self._doc(doc), settings, rules,
                              _span(self.path, meta))
 
+    def setting_key(self, meta, children):
+        return children[0]  # a NAME, or the keyword token `parameter` or `logic`
+
     def setting(self, meta, children):
         key, value = children
         if isinstance(value, Token):
