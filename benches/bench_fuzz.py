@@ -62,7 +62,8 @@ def _batch(program) -> dict[str, object]:
         if feature.categorical:
             batch[name] = rng.choice(list(feature.values) + [""], 32)
         else:
-            values = rng.uniform(feature.domain[0] - 1.0, feature.domain[1] + 1.0, 32)
+            lo, hi = np.clip(feature.domain, -1e300, 1e300)  # `1e999` is a valid number
+            values = rng.uniform(lo / 2 - 1.0, hi / 2 + 1.0, 32) * 2
             values[::5] = np.nan
             batch[name] = values
     return batch or {"_": np.zeros(1)}

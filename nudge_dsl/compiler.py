@@ -147,8 +147,11 @@ def _emit(agent: Agent, features: dict[str, Feature], dialect: str, name: str) -
         acts.append(em.local(f"({value} if {ok} else 0.0)" if scalar
                              else f"_np.where({ok}, {value}, 0.0)"))
     zero = "0.0" if scalar else "_np.zeros(n)"
-    stack = (f"({', '.join(acts)},)" if scalar else
-             (f"_np.stack([{', '.join(acts)}], axis=1)" if acts else "_np.zeros((n, 0))"))
+    if not acts:  # an agent without rules: only its `otherwise` acts ("(,)" is no tuple)
+        stack = "()" if scalar else "_np.zeros((n, 0))"
+    else:
+        stack = (f"({', '.join(acts)},)" if scalar else
+                 f"_np.stack([{', '.join(acts)}], axis=1)")
     activations = em.local(stack)
     fired = em.local((" or ".join(f"{a} > 0.0" for a in acts) or "False") if scalar
                      else f"({activations} > 0.0).any(axis=1)")

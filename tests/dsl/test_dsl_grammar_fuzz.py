@@ -48,8 +48,8 @@ def evaluate_clean(path: Path) -> None:
         if feature.categorical:
             batch[name] = rng.choice(list(feature.values) + [""], 64)
         else:
-            lo, hi = feature.domain
-            values = rng.uniform(lo - 1.0, hi + 1.0, 64)
+            lo, hi = np.clip(feature.domain, -1e300, 1e300)  # `1e999` is a valid number
+            values = rng.uniform(lo / 2 - 1.0, hi / 2 + 1.0, 64) * 2
             values[::7] = np.nan  # a disconnected sensor now and then
             batch[name] = values
     if batch:
@@ -105,3 +105,17 @@ def test_a_parameter_setting_after_a_number_is_a_setting(tmp_path):
     assert result.diagnostics == []
     agent = result.program.agents["grow"]
     assert (agent.parameter, agent.logic) == ("size", "product")
+
+
+def test_an_agent_without_rules_compiles_and_does_what_otherwise_says(tmp_path):
+    """The generated one-impulse code held `(,)` for the empty tuple of activations."""
+    path = tmp_path / "empty.nudge"
+    path.write_text("feature f in [0, 1] { lo = left_shoulder(0.2, 0.6) }\n"
+                    "sensor agent quiet {\n    otherwise: level 0.5\n}\n"
+                    "sensor agent busy {\n    otherwise: level 0.5\n"
+                    "    rule r: when f is lo then level 1\n}\n")
+    network = compile_program(check_paths([path], warnings=False).program)
+    one = network.evaluate_one({"f": 0.1})["quiet"]
+    assert (one.activations, one.level) == ((), 0.5)
+    batch = network.evaluate({"f": np.array([0.1, 0.9])})["quiet"]
+    assert batch.activations.shape == (2, 0) and list(batch.level) == [0.5, 0.5]
