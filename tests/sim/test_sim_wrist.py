@@ -98,3 +98,33 @@ def test_raw_reading_minus_static_weight_is_not_enough_at_the_corners(arm):
         f, _ = wrist.raw_world(d)
         worst = max(worst, float(np.linalg.norm(-weight - f)))
     assert worst > 0.5
+
+
+def test_pinocchio_takes_the_tool_load_out_as_mujoco_does():
+    """A real arm's estimate of the push (sim/tool_load.py, Pinocchio and the joint state
+    alone) against the force applied in MuJoCo, on a moving, accelerating arm."""
+    import mujoco
+
+    from nudge.sim.model import HOME_Q, load_model
+    from nudge.sim.tool_load import ToolLoad
+
+    m = load_model()
+    d = mujoco.MjData(m)
+    load = ToolLoad()
+    rng = np.random.default_rng(3)
+    fid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_force")
+    adr = int(m.sensor_adr[fid])
+    worst = 0.0
+    for _ in range(5):
+        d.qpos[:] = HOME_Q + rng.normal(0.0, 0.3, m.nv)
+        d.qvel[:] = rng.normal(0.0, 1.0, m.nv)
+        d.ctrl[:] = rng.normal(0.0, 5.0, m.nv)
+        push = rng.normal(0.0, 20.0, 3)
+        apply_tool_force(m, d, push)
+        mujoco.mj_forward(m, d)
+        reading = d.sensordata[adr:adr + 3].copy()
+        estimate = load.external_force(d.qpos.copy(), d.qvel.copy(), d.qacc.copy(), reading)
+        worst = max(worst, float(np.abs(estimate - push).max()))
+    assert worst < 1e-6
+    # the control: the raw reading, rotated, is not the push (weight and inertia in it)
+    assert np.abs(load.external_force(d.qpos, d.qvel, d.qacc * 0.0, reading) - push).max() > 0.1
