@@ -13,7 +13,14 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from . import (
+# The arm's linear algebra is on 6x6 matrices, a thousand times a second: BLAS threads only
+# cost there (on a shared 2-core machine OpenBLAS makes a 6x6 solve 30x slower). Set for the
+# command before numpy is first imported; a value the user has set is kept. (An embedding
+# sets these in its own process: docs/engine.md.)
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+from . import (  # noqa: E402 - after the BLAS settings above, before numpy
     __version__,
     bench_cmd,
     check_cmd,

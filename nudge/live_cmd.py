@@ -486,13 +486,19 @@ def _session(args, script, session) -> int:
     except KeyboardInterrupt:
         reason = "interrupted"
     except RuleRuntimeError as error:  # a rule file failed: stop, and keep what was recorded
-        stopped = error
+        stopped, reason = error, "rule error"
         sim_t = network.scheduler.now
         log("run_stopped", {"t": sim_t, "error": error.render()})
         print(f"nudge live: the run stopped: {error.render()}", file=sys.stderr, flush=True)
+    except Exception as error:  # noqa: BLE001 - a plant fault ends the session, not its record
+        stopped, reason = error, "fault"
+        sim_t = network.scheduler.now
+        detail = f"{type(error).__name__}: {error}"
+        log("run_stopped", {"t": sim_t, "error": detail})
+        print(f"nudge live: internal error: the run stopped at {sim_t:g} s: {detail}",
+              file=sys.stderr, flush=True)
     for thread in ui_threads:  # let the viewer close its window before the interpreter exits
         thread.join(timeout=5.0)
-    network.preprocessing.finish(sim_t)  # a sensor fault still under way ends here
     final = network.carttraj.traj
     result = session.finish(sim_t, reason=reason)
     count = len(log.of_kind("impulse"))
@@ -502,9 +508,18 @@ def _session(args, script, session) -> int:
         written = write("live", args.out, result.write, plot=not args.no_plot)
         if reason == "interrupted":
             return signals.exit_code
-        return max(written, 1 if stopped is not None else 0)
+        return max(written, _stopped_code(stopped))
     if reason == "interrupted":
         return signals.exit_code
-    return 1 if stopped is not None else 0
+    return _stopped_code(stopped)
+
+
+def _stopped_code(stopped: BaseException | None) -> int:
+    """0 for a session that ended as asked, 1 for a rule error, 3 for a fault of ours."""
+    from nudge.runtime.paths import RuleRuntimeError
+
+    if stopped is None:
+        return 0
+    return 1 if isinstance(stopped, RuleRuntimeError) else 3
 
 

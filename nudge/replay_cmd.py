@@ -45,6 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pydantic import ValidationError
+
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
     from nudge.sim.log_replay import LogError, LogPlant, read_log, run_start
@@ -53,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
 
     from .sim_cmd import _rule_error, conclude
 
+    if args.log.is_dir():
+        print(f"nudge replay: {args.log}: is a folder; give the log file (a run's trace.csv, "
+              "say)", file=sys.stderr)
+        return 2
     if not args.log.is_file():
         print(f"nudge replay: {args.log}: no such file", file=sys.stderr)
         return 2
@@ -66,6 +72,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"nudge replay: {error}", file=sys.stderr)
         return 1
     recorded = run_start(args.log) or {}
+    if recorded.get("input") == "trackball":
+        print(f"nudge replay: {args.log}: that run read a trackball, and its trace holds the "
+              "force on the tool, not the device's reading: there is nothing to replay",
+              file=sys.stderr)
+        return 1
     shape = args.start or recorded.get("shape")
     if shape is None:
         print(f"nudge replay: {args.log}: no run beside it says which family the robot was "
@@ -76,12 +87,16 @@ def run(args: argparse.Namespace) -> int:
     rules = args.rules
     if rules is None and recorded.get("rules", "shipped") != "shipped" and args.start is None:
         rules = Path(recorded["rules"])
+    period = args.period if args.period is not None else recorded.get("period", 8.0)
     try:
-        script = Script(start=Start(shape=shape, **params),
-                        period=args.period or recorded.get("period", 8.0),
+        script = Script(start=Start(shape=shape, **params), period=period,
                         duration=log.duration, seed=args.seed)
-    except ValueError as error:  # pydantic's, naming the option's field
-        print(f"nudge replay: {ScriptError(str(error))}", file=sys.stderr)
+    except ValidationError as error:  # the options' fields, as the user gave them
+        for problem in error.errors():
+            where = ".".join(str(p) for p in problem["loc"])
+            option = {"duration": f"{args.log}: its length ({log.duration:g} s)",
+                      "period": "--period"}.get(where, f"--start/--param {where}".strip())
+            print(f"nudge replay: {option}: {problem['msg']}", file=sys.stderr)
         return 1
     script._source = str(args.log)
     if refused("replay", args.out, script.source, force=args.force):
@@ -102,6 +117,9 @@ def run(args: argparse.Namespace) -> int:
     except RuleRuntimeError as error:
         print(_rule_error(error).replace("nudge sim", "nudge replay"), file=sys.stderr)
         return 1
+    except FileNotFoundError as error:
+        print(f"nudge replay: {error}", file=sys.stderr)
+        return 2
     return conclude("replay", args, result, signals)
 
 

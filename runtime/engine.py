@@ -34,11 +34,13 @@ from .network import Network
 from .paths import FamilyCatalog
 from .plane import DEFAULT_FRAME, PlaneFrame, Vec3
 from .preprocessing import TrackballPreprocessor
+from .records import event_record
 from .reference import reference_at
 from .sensor_health import SensorSpec
 from .utility_agents import TRACKBALL
 
 SAMPLE_PERIOD = 0.001  # [s] what an embedding is assumed to feed, unless it says otherwise
+MAX_PERIOD = 3600.0  # [s] the longest lap
 
 
 def start_network(program: Program, *, start: str, period: float, params: dict[str, float],
@@ -47,11 +49,28 @@ def start_network(program: Program, *, start: str, period: float, params: dict[s
                   input_key: str = keys.WRENCH) -> tuple[Network, CartTraj]:
     """The network of `program` on `start` (its parameters given by name, the rule files'
     defaults for the rest) with a lap of `period` seconds: what both an embedding and the
-    simulator run."""
+    simulator run. A family, parameter or period the rules cannot take is a ValueError that
+    says why; a lap too fast for the speed limit is slowed (`traj.lap.slowed`)."""
     catalog = FamilyCatalog(program)
+    problems = []
     if start not in catalog.names():
-        raise ValueError(f"unknown family '{start}'; the rules declare: "
-                         f"{', '.join(sorted(catalog.names()))}")
+        problems.append(f"unknown family '{start}'; the rules declare: "
+                        f"{', '.join(sorted(catalog.names()))}")
+    if not (isinstance(period, (int, float)) and math.isfinite(period)
+            and 0 < period <= MAX_PERIOD):
+        problems.append(f"period {period!r}: a lap takes more than 0 and at most "
+                        f"{MAX_PERIOD:g} s")
+    for name, value in params.items():
+        if name not in catalog.parameters:
+            problems.append(f"no parameter '{name}'; the rules declare: "
+                            f"{', '.join(sorted(catalog.parameters))}")
+            continue
+        low, high = catalog.parameters[name].bounds
+        if not (isinstance(value, (int, float)) and low <= value <= high):
+            problems.append(f"{name} {value!r} is outside the range the rules declare, "
+                            f"[{low:g}, {high:g}] (SI units)")
+    if problems:
+        raise ValueError("; ".join(problems))
     traj = CartTraj(start, catalog=catalog, period=period, **params)
     network = Network(program, start_shape=start, traj=traj, jitter=jitter, seed=seed,
                       on_event=on_event, preprocessor=preprocessor, input_key=input_key)
@@ -113,11 +132,18 @@ class Engine:
         self._client = self.network.board.client(
             "engine", writes=[self._key, keys.EE_POSITION, keys.EE_VELOCITY, keys.HALT])
         self._t = -math.inf
+        if self.traj.lap.slowed:  # said, as `nudge sim` says it
+            self._log("adjusted", {"t": 0.0, "field": "period", "asked": period,
+                                   "used": round(self.traj.period, 6),
+                                   "reason": "the lap would pass the lap speed limit"})
 
     def _log(self, kind: str, fields: dict) -> None:
-        event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
-        event.update(sorted(fields.items()))
-        self._events.append(event)
+        self._events.append(event_record(kind, fields))
+
+    @property
+    def last_t(self) -> float:
+        """[s] the time of the latest sample (-inf before the first)."""
+        return self._t
 
     @property
     def shape(self) -> str:
@@ -143,6 +169,10 @@ class Engine:
             raise ValueError(f"sample time {t!r} is not finite or goes back (last {self._t})")
         self._t = t
         frame, client = self.frame, self._client
+        # Everything due before t runs on the previous sample; the new one is written at t,
+        # so that its time on the blackboard is the sample's (the health check reads it).
+        self.network.run_until(t - 1e-9)
+        self.network.scheduler.advance_to(t)
         client.set(keys.EE_POSITION, frame.point_to_plane(position))
         client.set(keys.EE_VELOCITY, frame.vector_to_plane(velocity))
         reading = frame.vector_to_plane(force) if self.input == "wrench" and force is not None \

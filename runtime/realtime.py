@@ -54,8 +54,12 @@ class RealTimeDriver:
     def run(self, duration: float | None = None,
             stop: Callable[[], bool] | None = None) -> DriverStats:
         """Tick until `duration` [s] of wall time has passed or `stop()` says so; the
-        engine's time is the wall time since the start."""
+        engine's time is the wall time since the start (after the engine's last sample, if
+        it has had some: a run may follow another)."""
         start = self.clock()
+        offset = max(self.engine.last_t, 0.0)  # a second run goes on from the first's time
+        if offset > 0.0:
+            offset += self.period
         k = 0
         while True:
             due = start + k * self.period
@@ -63,8 +67,9 @@ class RealTimeDriver:
             if now < due:
                 self.sleep(due - now)
                 now = self.clock()
-            t = k * self.period  # not due - start: the start's rounding would creep in
-            if (duration is not None and t > duration) or (stop is not None and stop()):
+            t = offset + k * self.period  # not due - start: the start's rounding creeps in
+            if (duration is not None and t - offset > duration) or (stop is not None
+                                                                     and stop()):
                 return self.stats
             self.stats.worst_late = max(self.stats.worst_late, now - due)
             sample = self.read()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 
@@ -45,3 +46,22 @@ class ChangeRequests:
     changes: tuple[ParameterChange, ...]
 
     HISTORY = 32
+
+
+def event_record(kind: str, fields: dict) -> dict:
+    """One logged event as events.jsonl holds it: `t` rounded to the microsecond, `kind`,
+    then the fields in sorted order, every NaN or infinity in them turned into None (null in
+    JSON), so that the same run gives the same bytes and never a non-JSON token."""
+    event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
+    event.update(sorted((k, _finite(v)) for k, v in fields.items()))
+    return event
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_finite(v) for v in value)
+    return value

@@ -70,6 +70,11 @@ class Scheduler:
             return task.period
         return task.period * (1.0 + self._rng.uniform(-self.jitter, self.jitter))
 
+    def advance_to(self, t: float) -> None:
+        """Set the clock to t (never back) without running anything: an outside caller
+        writing at t between two runs (runtime/engine.py)."""
+        self.now = max(self.now, t)
+
     def run_until(self, t_end: float) -> None:
         """Run every activation due at or before `t_end`, in time order."""
         heap, tasks, order = self._heap, self._tasks, self._order

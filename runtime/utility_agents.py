@@ -129,6 +129,8 @@ class PreprocessingAgent:
         entry = self.client.entry(self.source_key)
         if entry is None:
             return  # a sensor that never published: nothing to detect, nothing to check
+        if self.client.get(keys.HALT):  # the plant's protective stop, faults or not
+            self._halted_at = t
         for change in self.health.update(t, entry.value, entry.t):
             self._log(change)
         if self.health.fault is not None:
@@ -139,8 +141,6 @@ class PreprocessingAgent:
         if position is None or path is None:
             return
         velocity = self.client.get(keys.EE_VELOCITY)
-        if self.client.get(keys.HALT):
-            self._halted_at = t
         impulse = self.pre.update(t, reading, position,
                                   velocity if velocity is not None else np.zeros(2), path)
         if impulse is None:
@@ -148,15 +148,15 @@ class PreprocessingAgent:
             if short is not None and short.peak >= BLOW_FORCE:
                 self._blow(short.t_start, short.t_end, short.point, short.peak, "too short")
             return
+        if self._halted_at >= impulse.t_start:  # the arm stopped protectively: no nudge
+            self._blow(impulse.t_start, impulse.t_end, impulse.point, impulse.peak,
+                       "protective stop")
+            return
         if impulse.truncated:  # longer than a nudge: a hand resting on the tool, or leaning
             self.client.emit("lean", t=round(impulse.t_end, 6),
                              t_start=round(impulse.t_start, 6),
                              point=[round(v, 6) for v in impulse.point],
                              magnitude=round(impulse.magnitude, 4))
-            return
-        if self._halted_at >= impulse.t_start:  # the arm stopped protectively: no nudge
-            self._blow(impulse.t_start, impulse.t_end, impulse.point, impulse.peak,
-                       "protective stop")
             return
         self.count += 1
         record = ImpulseRecord(self.count, impulse.t_start, impulse.t_end, impulse.point,

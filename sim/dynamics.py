@@ -17,6 +17,7 @@ needs no second model in the loop. Pinocchio is kept as the independent check.
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from typing import Protocol
 
@@ -37,13 +38,21 @@ class Dynamics(Protocol):
         ...
 
 
+def mjcf_gravity(path: Path | str) -> np.ndarray:
+    """[m/s^2] the `<option gravity>` of an MJCF file, MuJoCo's default if it gives none."""
+    option = ElementTree.parse(path).getroot().find("option")
+    text = option.get("gravity") if option is not None else None
+    return np.array([float(v) for v in (text or "0 0 -9.81").split()])
+
+
 class PinocchioDynamics:
     """Pinocchio model of the MJCF, with the tool-tip site as frame `site`."""
 
     def __init__(self, path: Path | str = MODEL_PATH, *, site: str = TOOL_TIP_SITE) -> None:
         self.model = pin.buildModelFromMJCF(str(path))
-        # Pinocchio does not read <option gravity>: take it from MuJoCo's compiled model.
-        self.model.gravity.linear = np.array(load_model(path).opt.gravity)
+        # Pinocchio does not read <option gravity>: take it from the file (MuJoCo's default
+        # when absent), without MuJoCo, so that a real arm's loop runs on Pinocchio alone.
+        self.model.gravity.linear = mjcf_gravity(path)
         self.data = self.model.createData()
         if not self.model.existFrame(site):
             names = [f.name for f in self.model.frames]

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +30,7 @@ from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
 from nudge.runtime.reference import reference_at
 from nudge.runtime.sensor_health import SensorSpec
 
+from .run_output import EVENTS, start_event
 from .sensor_faults import WRIST_RANGE
 
 PERIOD = 0.001  # [s] the rate the log is replayed at
@@ -56,24 +56,28 @@ class ForceLog:
         return float(self.t[-1])
 
 
-def _columns(path: Path, frame: PlaneFrame) -> tuple[list[str], list[list[str]]]:
+def _columns(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    """The header and the data rows with their line numbers (blank lines skipped)."""
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as error:
         raise LogError(f"{path}: not UTF-8 text ({error.reason} at byte {error.start})") \
             from None
-    rows = [row for row in csv.reader(io.StringIO(text, newline=""))]
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows = [(reader.line_num, row) for row in reader]
     if not rows:
         raise LogError(f"{path}: empty (expected a header row naming the columns)")
-    header = [name.strip() for name in rows[0]]
-    return header, rows[1:]
+    header = [name.strip() for name in rows[0][1]]
+    return header, [(number, row) for number, row in rows[1:] if row]
 
 
 def read_log(path: Path | str, *, frame: PlaneFrame = DEFAULT_FRAME) -> ForceLog:
     """The log at `path`, checked: a missing column, a cell that is not a number, a time
     that is not finite or goes back are errors naming the line and the column."""
     path = Path(path)
-    header, rows = _columns(path, frame)
+    if path.is_dir():
+        raise LogError(f"{path}: is a folder; give the log file (a run's trace.csv, say)")
+    header, rows = _columns(path)
     world_position = {"px", "py", "pz"} <= set(header)
     if not world_position and not {"x", "z"} <= set(header):
         raise LogError(f"{path}:1: the header needs t, the position (px, py, pz or x, z) and "
@@ -89,9 +93,7 @@ def read_log(path: Path | str, *, frame: PlaneFrame = DEFAULT_FRAME) -> ForceLog
     use = wanted + (velocity if len(velocity) == (3 if world_position else 2) else [])
     index = {name: header.index(name) for name in use}
     values = {name: [] for name in use}
-    for number, row in enumerate(rows, start=2):
-        if not row:
-            continue
+    for number, row in rows:
         if len(row) != len(header):
             raise LogError(f"{path}:{number}: {len(row)} cells, the header has {len(header)}")
         for name in use:
@@ -112,10 +114,10 @@ def read_log(path: Path | str, *, frame: PlaneFrame = DEFAULT_FRAME) -> ForceLog
         raise LogError(f"{path}: needs at least two samples, has {t.size}")
     back = np.flatnonzero(np.diff(t) <= 0)
     if back.size:
-        raise LogError(f"{path}:{int(back[0]) + 3}: t does not increase "
+        raise LogError(f"{path}:{rows[int(back[0]) + 1][0]}: t does not increase "
                        f"({t[back[0]]:g} then {t[back[0] + 1]:g})")
     if t[0] < 0:
-        raise LogError(f"{path}:2: t starts before 0 ({t[0]:g} s)")
+        raise LogError(f"{path}:{rows[0][0]}: t starts before 0 ({t[0]:g} s)")
 
     def plane(names: tuple[str, ...], point: bool) -> np.ndarray:
         if len(names) == 2:
@@ -130,18 +132,12 @@ def read_log(path: Path | str, *, frame: PlaneFrame = DEFAULT_FRAME) -> ForceLog
         speed = plane(tuple(velocity), False)
     else:
         speed = np.gradient(position, t, axis=0)
-    return ForceLog(str(path), t - 0.0, position, speed, force)
+    return ForceLog(str(path), t, position, speed, force)
 
 
 def run_start(log_path: Path) -> dict | None:
     """The `start` event of the run a trace belongs to (events.jsonl beside it), if any."""
-    events = log_path.parent / "events.jsonl"
-    try:
-        with events.open(encoding="utf-8") as lines:
-            first = json.loads(lines.readline() or "{}")
-    except (OSError, ValueError):
-        return None
-    return first if first.get("kind") == "start" else None
+    return start_event(log_path.parent / EVENTS)
 
 
 class LogPlant:
@@ -172,15 +168,15 @@ class LogPlant:
         t0, t1 = log.t[k], log.t[k + 1]
         u = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
 
-        def pick(a: np.ndarray) -> list[float]:
+        def between(a: np.ndarray) -> list[float]:
             return (a[k] + u * (a[k + 1] - a[k])).tolist()
 
-        self.position, self.velocity = tuple(pick(log.position)), tuple(pick(log.velocity))
+        self.position, self.velocity = tuple(between(log.position)), tuple(between(log.velocity))
         self.client.set(keys.EE_POSITION, self.position)
         self.client.set(keys.EE_VELOCITY, self.velocity)
         near = log.force[k] if u < 0.5 else log.force[k + 1]
         if np.all(np.isfinite(near)):  # no reading where the log has none
-            force = tuple(pick(log.force)) if np.all(np.isfinite(log.force[k:k + 2])) \
+            force = tuple(between(log.force)) if np.all(np.isfinite(log.force[k:k + 2])) \
                 else tuple(near.tolist())
             self.applied = force
             self.client.set(keys.WRENCH, force)

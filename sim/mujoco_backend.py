@@ -415,7 +415,7 @@ class OsPPosAgent:
         # hide a push, which the integral must not learn.
         self.servo.hold_integral = entry is not None and not (valid and force <= PUSH_SENSED)
         if not valid:
-            force = 0.0
+            force = math.nan  # unknown: the stop may not take it for a release (protective.py)
         (px, pz), (vx, vz), (ax, az) = self.reference.at(t)
         target = self.target
         # world = origin + x * x_axis + z * z_axis, in floats (numpy costs more on 3-vectors)

@@ -12,9 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .script import Impulse
-
-HOLD_RAMP = 0.2  # [s] a lean (`hold`) builds up and lets go over this long
+from .script import HOLD_RAMP, Impulse
 
 
 def profile_value(kind: str, u: float, duration: float = 1.0) -> float:

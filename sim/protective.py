@@ -5,10 +5,15 @@ it yields within its torque limits, and on a force above a protective limit, a t
 error too large to be a nudge, or a state that makes no sense, it stops being a path
 follower. This is the state machine that decides so, every servo tick:
 
-    running --(force > 150 N | error > 5 cm | non-finite)--> stopped
-    stopped --(force below 5 N for 0.25 s, and the arm at rest)--> returning
+    running --(force > 150 N | error > 5 cm | non-finite state)--> stopped
+    stopped --(force known and below 5 N for 0.25 s, the arm at rest)--> returning
     returning --(the servo is back on the path)--> running        (logged as `resume`)
-    returning --(force > 150 N | error > 5 cm)--> stopped
+    returning --(force > 150 N | no valid force reading)--> stopped
+
+A force that is not known (NaN: the sensor faulted or dropped out) is never a reason to
+stop a running arm (preprocessing logs the fault, and the path goes on as planned), but it
+is never a release either: a stopped arm stays stopped, and an arm on its way back stops
+again, since it could not feel the person it might be moving toward.
 
 What the arm does in each mode is the servo's business (sim/mujoco_backend.py): stopped, it
 holds compliant where the push leaves it; returning, it goes back to where the stop found
@@ -73,6 +78,8 @@ class ProtectiveStop:
 
     def cause(self, force: float, error: float) -> str | None:
         """Why a running (or returning) arm must stop now, if it must."""
+        if math.isnan(force):  # no valid reading: only an arm on its way back stops for it
+            return "sensor fault" if self.mode is Mode.RETURNING else None
         if not (math.isfinite(force) and math.isfinite(error)):
             return "non-finite state"
         if force > self.limits.force:

@@ -16,6 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from nudge.runtime.records import event_record
+
 from .run_output import EVENTS, TRACE, start_run_folder, write_file
 
 # The fixed columns; the trajectory's parameters and every agent's confidence follow.
@@ -35,8 +37,7 @@ class EventLog:
     sink: Callable[[str], None] | None = None
 
     def __call__(self, kind: str, fields: dict) -> None:
-        event = {"t": round(float(fields.pop("t")), 6), "kind": kind}
-        event.update(sorted((k, _finite(v)) for k, v in fields.items()))
+        event = event_record(kind, fields)
         self.events.append(event)
         if self.sink is not None:
             self.sink(event_line(event))
@@ -83,17 +84,6 @@ class TraceRecorder:
         for row in self.rows:
             lines.append(",".join(_cell(v) for v in row))
         return "\n".join(lines) + "\n"
-
-
-def _finite(value):
-    """The value with every NaN or infinity in it replaced by None (null in JSON)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return type(value)(_finite(v) for v in value)
-    return value
 
 
 def _cell(value) -> str:

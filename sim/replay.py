@@ -179,7 +179,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     on_event("start", {
         "t": 0.0, "script": script.source, "shape": start.shape, "params": params,
         "period": round(traj.period, 6),  # the lap time used (see `adjusted` below)
-        "seed": seed, "backend": backend_name, "agents": agents,
+        "seed": seed, "backend": backend_name, "input": script.input, "agents": agents,
         # where the rules came from, absolute, so that `nudge explain` finds them anywhere
         "rules": str(Path(rules or script.resolve(base)).resolve())
         if (rules or script.rules) else "shipped",

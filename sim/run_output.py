@@ -58,14 +58,20 @@ def _same_script(a: str, b: str) -> bool:
     return pa.name == pb.name
 
 
-def _script_of(events: Path) -> str | None:
-    """The script named by a run's start event, if the folder holds a readable one."""
+def start_event(events: Path) -> dict | None:
+    """A run's start event (the first line of its events.jsonl), if readable."""
     try:
         with events.open(encoding="utf-8") as lines:
             first = json.loads(lines.readline() or "{}")
     except (OSError, ValueError):
         return None
-    return first.get("script") if first.get("kind") == "start" else None
+    return first if isinstance(first, dict) and first.get("kind") == "start" else None
+
+
+def _script_of(events: Path) -> str | None:
+    """The script named by a run's start event, if the folder holds a readable one."""
+    start = start_event(events)
+    return None if start is None else start.get("script")
 
 
 def write_file(path: Path, text: str) -> None:

@@ -68,6 +68,7 @@ class Start(BaseModel):
 MAX_FORCE = 5000.0
 MAX_PUSH = 5.0  # [s] the longest nudge-like push; a `hold` (a lean) may last the whole run
 MAX_HOLD = 3600.0  # [s]
+HOLD_RAMP = 0.2  # [s] a hold builds up and lets go over this long (sim/operator.py)
 Force = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_FORCE, le=MAX_FORCE)]
 
 
@@ -86,6 +87,9 @@ class Impulse(_Strict):
 
     @model_validator(mode="after")
     def _one_trigger(self) -> Impulse:
+        if self.profile == "hold" and self.duration < 2 * HOLD_RAMP:
+            raise ValueError(f"duration {self.duration:g} s: a hold builds up and lets go over "
+                             f"{HOLD_RAMP:g} s each, so it lasts at least {2 * HOLD_RAMP:g} s")
         if self.profile != "hold" and self.duration > MAX_PUSH:
             raise ValueError(f"duration {self.duration:g} s: a push lasts at most {MAX_PUSH:g} s;"
                              " for a longer lean, give it `profile: hold`")

@@ -192,7 +192,7 @@ class Log:
 
 def test_the_supervisor_stops_on_each_cause_and_returns_only_after_a_release():
     for force, error, cause in [(151.0, 0.0, "force"), (10.0, 0.051, "tracking error"),
-                                (math.nan, 0.0, "non-finite state")]:
+                                (10.0, math.inf, "non-finite state")]:
         log = Log()
         stop = ProtectiveStop(log)
         assert stop.update(0.0, 10.0, 0.01, (0.0, 0.0)) is Mode.RUNNING
@@ -211,3 +211,29 @@ def test_the_supervisor_stops_on_each_cause_and_returns_only_after_a_release():
     kinds = [kind for kind, _ in log.events]
     assert kinds == ["protective_stop", "resume"]
     assert log.events[1][1] == {"stopped_for": 3.0, "peak_force": 200.0}
+    # a force that is not known: no reason to stop a running arm, never a release
+    assert stop.update(5.0, math.nan, 0.0, (0.0, 0.0)) is Mode.RUNNING
+    stop.stop(6.0, "force", force=200.0, error=0.0, tool=(0.0, 0.0))
+    for k in range(10):
+        assert stop.update(6.5 + k, math.nan, 0.0, (0.0, 0.0)) is Mode.STOPPED
+    stop.update(20.0, 1.0, 0.0, (0.0, 0.0))
+    stop.update(20.3, 1.0, 0.0, (0.0, 0.0))
+    assert stop.mode is Mode.RETURNING
+    assert stop.update(20.4, math.nan, 0.0, (0.0, 0.0)) is Mode.STOPPED
+    assert log.events[-1][1]["cause"] == "sensor fault"
+
+
+def test_a_blind_sensor_is_never_taken_for_a_release():
+    """A 200 N push holds the arm stopped; the wrist sensor then reads NaN for 3 s of it:
+    the arm must stay stopped where the push holds it, not start back toward the person."""
+    text = ("start: {shape: rectangle, width: 0.30, height: 0.20}\nperiod: 8\nduration: 10\n"
+            "impulses:\n  - {at: 1, force: [0, 200], duration: 5, profile: square}\n"
+            "faults:\n  - {at: 2, duration: 3, kind: nan}\n")
+    session, probe = run(text, 10.0)
+    t, past, off, tip = probe.arrays()
+    stops = session.events.of_kind("protective_stop")
+    assert [s["cause"] for s in stops] == ["force"]
+    [resume] = session.events.of_kind("resume")
+    assert resume["t"] > 6.0  # only after the push has really ended
+    blind = (t > 2.1) & (t < 5.0)
+    assert np.ptp(tip[blind], axis=0).max() < 0.005  # held, not driven back
