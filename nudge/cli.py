@@ -17,6 +17,7 @@ from . import (
     __version__,
     bench_cmd,
     check_cmd,
+    examples_cmd,
     explain_cmd,
     export_cmd,
     live_cmd,
@@ -31,7 +32,7 @@ INTERNAL_ERROR = 3
 # never pays for them.
 _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
              "live": live_cmd, "bench": bench_cmd, "tune": tune_cmd,
-             "export": export_cmd}
+             "export": export_cmd, "examples": examples_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
