@@ -21,6 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="rule files, for feature units (default: the run's, else shipped)")
     parser.add_argument("--impulse", type=int, action="append", default=None,
                         help="only this impulse (repeatable)")
+    parser.add_argument("--agent", action="append", default=None, metavar="NAME",
+                        help="only this agent's evaluations and decisions (repeatable)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,8 +38,19 @@ def run(args: argparse.Namespace) -> int:
         except json.JSONDecodeError as error:
             print(f"nudge explain: {path}:{number}: not JSON ({error.msg})", file=sys.stderr)
             return 1
+    if args.agent:
+        from nudge.dsl.checker import suggest
+
+        start = next((e for e in events if e.get("kind") == "start"), {})
+        known = start.get("agents") or sorted({e["agent"] for e in events
+                                               if e.get("kind") == "evaluation"})
+        for name in args.agent:
+            if name not in known:
+                print(f"nudge explain: no agent '{name}' in this run{suggest(name, known)}; "
+                      f"its agents: {', '.join(known)}", file=sys.stderr)
+                return 2
     units = _units(args.rules, events)
-    print("\n".join(explain(events, units, only=args.impulse)))
+    print("\n".join(explain(events, units, only=args.impulse, agents=args.agent)))
     return 0
 
 
@@ -69,7 +82,16 @@ def _value(name: str, value, units) -> str:
     return str(value)
 
 
-def explain(events: list[dict], units: dict, only: list[int] | None = None) -> list[str]:
+def _name(event: dict) -> str:
+    """`impulse 2 (f2)`: its place in detection order, and the script's name for it."""
+    label = event.get("label") or (f"f{event['script_impulse']}"
+                                   if event.get("script_impulse") else None)
+    return f"impulse {event['index']}" + (f" ({label})" if label else "")
+
+
+def explain(events: list[dict], units: dict, only: list[int] | None = None,
+            agents: list[str] | None = None) -> list[str]:
+    """The lines of `nudge explain`: `only` these impulses, `agents` these agents."""
     lines: list[str] = []
     evaluations: dict[int, list[dict]] = {}
     for event in events:
@@ -80,7 +102,7 @@ def explain(events: list[dict], units: dict, only: list[int] | None = None) -> l
         if kind == "impulse" and (only is None or event["index"] in only):
             x, z = (1000 * v for v in event["point"])
             fx, fz = event["force"]
-            lines.append(f"impulse {event['index']}: {event['t_start']:.2f}-{event['t']:.2f} s "
+            lines.append(f"{_name(event)}: {event['t_start']:.2f}-{event['t']:.2f} s "
                          f"at ({x:.0f}, {z:.0f}) mm, mean force ({fx:.1f}, {fz:.1f}) N, "
                          f"|F| {event['magnitude']:.1f} N")
             features = event.get("features", {})
@@ -88,11 +110,15 @@ def explain(events: list[dict], units: dict, only: list[int] | None = None) -> l
             lines.append(f"  features: {shown}")
             for evaluation in sorted(evaluations.get(event["index"], []),
                                      key=lambda e: e["agent"]):
+                if agents is not None and evaluation["agent"] not in agents:
+                    continue
                 fired = ", ".join(f"{label} {a:.2f}" for label, a in evaluation["fired"])
                 change = evaluation["after"] - evaluation["before"]
                 lines.append(f"  {evaluation['agent']:<12} {evaluation['before']:+.3f} -> "
                              f"{evaluation['after']:+.3f} ({change:+.3f})  "
                              f"{fired or 'no rule fired'}")
+        elif agents is not None and event.get("agent") not in agents:
+            continue
         elif kind == "shape" and only is None:
             lines.append(f"=> {event['t']:.2f} s: shape {event['from']} -> {event['to']} "
                          f"({event['agent']} {event['confidence']:.2f} beat "

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from nudge.arguments import seed
 from nudge.dsl import NudgeError
+from nudge.progress import Progress
 from nudge.run_folders import Signals, refused, write
 
 HELP = "replay an impulse script on a simulated robot and record the run"
@@ -23,6 +24,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rules", type=Path, default=None,
                         help="folder of rule files (default: the script's, else the shipped)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw figure.png")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress line on stderr (shown on a terminal for runs longer "
+                             "than a few seconds)")
+    parser.add_argument("--progress", action="store_true",
+                        help="show the progress line even when stderr is not a terminal")
     parser.add_argument("--force", action="store_true",
                         help="write into --out even if it holds another script's run or "
                              "other files")
@@ -44,10 +50,13 @@ def run(args: argparse.Namespace) -> int:
     if refused("sim", args.out, script.source, force=args.force):
         return 2
     signals = Signals()
+    progress = Progress(script.duration, force=args.progress)
+    progress.enabled = progress.enabled and not args.quiet
     try:
         with signals:
             result = run_script(script, base=args.script.parent, backend=args.backend,
-                                seed=args.seed, rules=args.rules, out=args.out)
+                                seed=args.seed, rules=args.rules, out=args.out,
+                                progress=progress if progress.enabled else None)
     except NudgeError as error:
         for diagnostic in error.diagnostics:
             print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
@@ -61,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
     except FileNotFoundError as error:
         print(f"nudge sim: {error}", file=sys.stderr)
         return 2
+    finally:
+        progress.close()
     for event in result.events.of_kind("adjusted"):  # used, but not as the script said
         print(f"nudge sim: warning: {event['field']} {event['asked']:g} is adjusted to "
               f"{event['used']:g}: {event['reason']}", file=sys.stderr)

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import is_color_like
 from matplotlib.figure import Figure
@@ -65,8 +66,10 @@ __all__ = [
     "Phase",
     "Run",
     "RunFormatError",
+    "FigureFormatError",
     "build_figure",
     "draw_run",
+    "figure_format",
     "lap_window",
     "load_run",
     "read_events",
@@ -476,16 +479,38 @@ def build_figure(run: Run) -> Figure:
     return fig
 
 
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}  # the figure's format by extension
+# Fixed metadata: the same run gives the same bytes (no date, no version in the file).
+_METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+             "pdf": {"CreationDate": None, "Producer": None, "Creator": None}}
+
+
+class FigureFormatError(ValueError):
+    """A figure file name whose extension is not one of FORMATS."""
+
+
+def figure_format(path: Path) -> str:
+    """The format a figure is written in, from its file's extension (PNG, PDF or SVG)."""
+    fmt = FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        raise FigureFormatError(f"{path}: a figure is written as .png, .pdf or .svg, not "
+                                f"{path.suffix or 'a file without an extension'}")
+    return fmt
+
+
 def draw_run(run_dir: Path | str, out: Path | str | None = None) -> Path:
-    """Read a run folder and write its figure (PNG); returns the path written.
+    """Read a run folder and write its figure; returns the path written. The format follows
+    the extension of `out` (PNG, PDF or SVG, FigureFormatError for any other).
 
     `out` defaults to `run_dir/figure.png`. Raises FileNotFoundError for a missing folder or
-    file, RunFormatError for a malformed one, OSError if the PNG cannot be written.
+    file, RunFormatError for a malformed one, OSError if the figure cannot be written.
     """
-    run = load_run(run_dir)
     path = Path(out) if out is not None else Path(run_dir) / FIGURE_FILE
+    fmt = figure_format(path)  # before the work of reading and drawing
+    run = load_run(run_dir)
     if not path.parent.is_dir():
         raise FileNotFoundError(f"{path.parent}: no such folder for the figure")
     fig = build_figure(run)
-    fig.savefig(path, format="png", dpi=DPI)
+    with rc_context({"svg.hashsalt": "nudge"}):  # SVG ids from a fixed salt, not a random one
+        fig.savefig(path, format=fmt, dpi=DPI, metadata=_METADATA[fmt])
     return path

@@ -2,7 +2,8 @@
 
 Both are written so that the same script and seed give the same bytes: events are plain
 JSON with sorted keys after `t` and `kind`, floats already rounded by their writers, and
-the trace uses a fixed column order and number format.
+the trace uses a fixed column order and number format (every number a float, in the
+shortest digits that read back exactly).
 
 Neither file ever holds a NaN or an infinity (a faulty sensor can read them; JSON has no
 such numbers): in an event one is written as null, in the trace as an empty cell.
@@ -16,7 +17,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from .run_output import EVENTS, TRACE, start_run_folder, write_file
+
+# The version of the run-folder format, in the start event: readers can tell a newer run
+# from an older one. Bump it when a field changes meaning or goes (docs/scripts.md).
+EVENTS_SCHEMA = 1
 
 # The fixed columns; the trajectory's parameters and every agent's confidence follow.
 TRACE_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz", "shape")
@@ -97,10 +104,17 @@ def _finite(value):
 
 
 def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return f"{value:.6g}" if math.isfinite(value) else ""  # no reading: an empty cell
+    """One cell, the same for the streamed and the in-memory trace. A number is written as a
+    float, `0.0` never `0` (a reader that infers column types sees floats), in the shortest
+    digits that read back to the same float (so `t` keeps its 0.01 s steps at any length of
+    run): `repr` of a Python float, which is also deterministic."""
+    if value is None or isinstance(value, str):
+        return value or ""
+    if isinstance(value, bool):
+        return str(value)
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        value = float(value)
+        return repr(value) if math.isfinite(value) else ""  # no reading: an empty cell
     return str(value)
 
 

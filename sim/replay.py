@@ -8,6 +8,7 @@ shapes or parameters exist: they come from the rule files and the path registry.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +26,14 @@ from nudge.runtime.utility_agents import TRACKBALL
 
 from .kinematic import KinematicBackend
 from .operator import ScriptedOperator
-from .recorder import TRACE_COLUMNS, EventLog, TraceRecorder, event_line, write_run
+from .recorder import (
+    EVENTS_SCHEMA,
+    TRACE_COLUMNS,
+    EventLog,
+    TraceRecorder,
+    event_line,
+    write_run,
+)
 from .run_output import RunStream
 from .script import Script, ScriptError
 from .trackball import GAIN, TrackballDevice
@@ -33,6 +41,7 @@ from .trackball import GAIN, TrackballDevice
 DEFAULT_BACKEND = "mujoco"
 TRACE_PERIOD = 0.01  # [s] 100 Hz
 DIRECTIVE_PERIOD = 0.01  # [s] how often due directives are looked for
+PROGRESS_STEP = 0.5  # [s] of simulated time between two calls of `run_script`'s `progress`
 
 
 def _wrist_faults(script: Script) -> tuple:
@@ -133,6 +142,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     events = EventLog()
 
     def on_event(kind: str, fields: dict) -> None:
+        if kind == "impulse":  # which of the script's impulses the detected one is
+            fields.update(script_impulse(operator, fields["t_start"], fields["t"]))
         events(kind, fields)
         if observe is not None:
             observe(kind, events.events[-1])
@@ -175,7 +186,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         network.add_task(recorder.name, recorder.period, recorder.tick)
     params = {k: round(v, 6) for k, v in traj.params.items()}
     on_event("start", {
-        "t": 0.0, "script": script.source, "shape": start.shape, "params": params,
+        "t": 0.0, "schema": EVENTS_SCHEMA, "script": script.source, "shape": start.shape,
+        "params": params,
         "period": round(traj.period, 6),  # the lap time used (see `adjusted` below)
         "seed": seed, "backend": backend_name, "agents": agents,
         # where the rules came from, absolute, so that `nudge explain` finds them anywhere
@@ -199,6 +211,21 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
             "reason": f"a {script.period:g} s lap of this path would pass the "
                       f"{traj.limits.speed:g} m/s lap speed limit"})
     return Session(script, events, network, plant, operator, recorder, traj, stream)
+
+
+def script_impulse(operator, t_start: float, t_end: float) -> dict:
+    """`label` and `script_impulse` (1-based) of the script impulse a detected one overlaps
+    most in time, from what the scripted operator applied when; both None when none does
+    (a bump, or an operator that is not a script's)."""
+    best, overlap = None, 0.0
+    for number, start in getattr(operator, "fired", ()):
+        spec = operator.pending[number - 1].spec
+        shared = min(t_end, start + spec.duration) - max(t_start, start)
+        if shared > overlap:
+            best, overlap = (number, spec), shared
+    if best is None:
+        return {"label": None, "script_impulse": None}
+    return {"label": best[1].label, "script_impulse": best[0]}
 
 
 def _check_start(script: Script, catalog: FamilyCatalog) -> None:
@@ -228,13 +255,16 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
 
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
                seed: int | None = None, rules: Path | None = None,
-               out: Path | None = None) -> RunResult:
+               out: Path | None = None,
+               progress: Callable[[float], None] | None = None) -> RunResult:
     """Run the script for its duration. With `out`, the run streams to disk as it goes and
     `RunResult.write(out)` puts it in place. A run cut short (a rule error, Ctrl+C, a fault
-    of the plant) still ends with an `end` event saying why, and keeps what it recorded."""
+    of the plant) still ends with an `end` event saying why, and keeps what it recorded.
+    `progress` is called with the simulated time every PROGRESS_STEP seconds of it (the run
+    goes in steps then, which changes nothing it does)."""
     session = assemble(script, base=base, backend=backend, seed=seed, rules=rules, out=out)
     try:
-        session.network.run_until(script.duration)
+        _run_until(session.network, script.duration, progress)
     except RuleRuntimeError as error:
         t = session.network.scheduler.now
         session.events("run_stopped", {"t": t, "error": error.render()})
@@ -250,6 +280,17 @@ def run_script(script: Script, *, base: Path = Path("."), backend: str | None = 
         result.fault = error
         return result
     return session.finish(script.duration)
+
+
+def _run_until(network: Network, end: float, progress: Callable[[float], None] | None) -> None:
+    if progress is None:
+        network.run_until(end)
+        return
+    steps = math.ceil(end / PROGRESS_STEP - 1e-9)
+    for k in range(1, steps + 1):
+        t = min(k * PROGRESS_STEP, end)
+        network.run_until(t)
+        progress(t)
 
 
 def _sampler(network: Network, plant, agents: list[str], parameters: tuple[str, ...]):

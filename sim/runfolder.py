@@ -125,9 +125,12 @@ def _numeric(name: str) -> bool:
 def read_trace(path: Path | str) -> dict[str, np.ndarray]:
     """The columns of `trace.csv` by name, in file order.
 
-    Columns of the spec (t, x, z, x_ref, z_ref, fx, fz, width, height, thickness,
-    confidence.*) are float arrays, empty cells NaN; `shape` is an array of str; any other
-    column is float if all its cells are numbers, else str. t must not decrease. Raises
+    Columns of the spec (t, x, z, x_ref, z_ref, fx, fz, the parameters, confidence.*) are
+    float arrays, empty cells NaN; the writer puts every number as a float in shortest
+    round-trip digits (`0.0`, `0.30000000000000004`), so the arrays are the values that
+    were recorded, bit for bit (older runs, with 6 significant digits, read the same way);
+    `shape` is an array of str; any other column is float if all its cells are numbers,
+    else str. t must not decrease. Raises
     `RunFormatError` naming the file and line, `FileNotFoundError` if the file is missing.
     """
     path = Path(path)
@@ -185,10 +188,16 @@ class Impulse:
     t_start: float
     point: tuple[float, float]
     force: tuple[float, float]
+    script_label: str | None = None  # the `label:` of the script impulse that caused it
+    script_impulse: int | None = None  # that impulse's place in the script, from 1
 
     @property
     def label(self) -> str:
-        return f"f{self.index}"
+        """The script's name for it (so the figure's f1 is the script's f1), else its place
+        in the script, else in detection order (a run of no script, or an older run)."""
+        if self.script_label:
+            return self.script_label
+        return f"f{self.script_impulse if self.script_impulse else self.index}"
 
 
 @dataclass(frozen=True)
@@ -285,7 +294,9 @@ def load_run(folder: Path | str) -> Run:
     impulses = tuple(
         Impulse(int(e["index"]), float(e["t"]), float(e.get("t_start", e["t"])),
                 (float(e["point"][0]), float(e["point"][1])),
-                (float(e["force"][0]), float(e["force"][1])))
+                (float(e["force"][0]), float(e["force"][1])),
+                e["label"] if isinstance(e.get("label"), str) else None,
+                e["script_impulse"] if isinstance(e.get("script_impulse"), int) else None)
         for e in events if e["kind"] == "impulse")
     units = start.get("parameter_units") or {}
     params = tuple(

@@ -150,7 +150,7 @@ def test_nudge_sim_writes_a_run_that_explain_reads(tmp_path, capsys):
     capsys.readouterr()
     assert main(["explain", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "impulse 1:" in text and "stretch" in text and "velocity_angle" in text
+    assert "impulse 1 (f1):" in text and "stretch" in text and "velocity_angle" in text
     assert "width 0.240 -> 0.261 (width, reflex)" in text
 
 
