@@ -24,7 +24,9 @@ from . import (  # noqa: E402 - after the BLAS settings above, before numpy
     __version__,
     bench_cmd,
     check_cmd,
+    examples_cmd,
     explain_cmd,
+    export_cmd,
     live_cmd,
     plot_cmd,
     replay_cmd,
@@ -37,7 +39,8 @@ INTERNAL_ERROR = 3
 # Each module imports its heavy layers (MuJoCo, matplotlib) inside `run`, so `nudge check`
 # never pays for them.
 _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
-             "live": live_cmd, "replay": replay_cmd, "bench": bench_cmd, "tune": tune_cmd}
+             "live": live_cmd, "replay": replay_cmd, "bench": bench_cmd, "tune": tune_cmd,
+             "export": export_cmd, "examples": examples_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
