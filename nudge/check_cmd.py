@@ -29,9 +29,10 @@ def run(args: argparse.Namespace) -> int:
     if not args.paths:
         return _refuse(args, "give at least one rule file or folder")
     from nudge.rules import rules_dir  # the shipped rules: `use` may reach them
+    from nudge.runtime.features import rule_inputs
 
     try:
-        result = check_paths(args.paths, roots=[rules_dir()])
+        result = check_paths(args.paths, roots=[rules_dir()], provided=rule_inputs())
     except FileNotFoundError as error:
         return _refuse(args, str(error))
     except OSError as error:

@@ -26,6 +26,7 @@ from .diagnostics import (
     Severity,
     point_span,
 )
+from .inputs import Provided
 from .lint import lint
 from .loader import expand, load
 from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
@@ -33,7 +34,8 @@ from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
 __all__ = [
     "CODES", "Agent", "CheckResult", "CheckedRule", "CompiledAgent", "CompiledNetwork",
     "Diagnostic", "Evaluation", "Feature", "FuzzySet", "NudgeError", "OneEvaluation",
-    "Parameter", "Program", "RuleCheckError", "RuleSyntaxError", "Severity", "check_paths",
+    "Parameter", "Program", "Provided", "RuleCheckError", "RuleSyntaxError", "Severity",
+    "check_paths",
     "compile_program", "load_program",
 ]
 
@@ -54,23 +56,26 @@ class CheckResult:
 
 
 def check_paths(paths: Iterable[str | Path], *, warnings: bool = True,
-                roots: Iterable[Path] = ()) -> CheckResult:
+                roots: Iterable[Path] = (), provided: Provided | None = None,
+                overlay: dict[Path, str] | None = None) -> CheckResult:
     """Load, check and lint; never raises for what a file contains (only for missing paths).
 
     `warnings=False` skips the linter's numeric checks, which loading for a run does not need.
     `roots`: folders besides the given paths' own that `use` may reach into.
+    `provided`: what the runtime writes for rules (else features nothing provides are not
+    sought). `overlay`: text by absolute path that stands for a file (an editor's buffer).
     """
     paths = [Path(p) for p in paths]
-    loaded = load(paths, roots=roots)
+    loaded = load(paths, roots=roots, overlay=overlay)
     if not loaded.sources and not loaded.diagnostics:  # an empty folder: nothing at all
         where = paths[0] if paths else Path(".")
         return CheckResult(None, [Diagnostic(
             "E125", "no rule files (*.nudge) here: nothing would run", point_span(where, 1, 1))],
             loaded.sources)
     try:
-        program, diagnostics = check(loaded)
+        program, diagnostics = check(loaded, provided)
         if program is not None and warnings:
-            targets = {path.resolve() for path in expand(paths)}
+            targets = {path.resolve() for path in expand(paths, overlay)}
             diagnostics = sorted(diagnostics + lint(program, targets), key=Diagnostic.sort_key)
     except RecursionError:  # a structure too deep for the checker's walks
         where = loaded.files[0].path if loaded.files else paths[0]

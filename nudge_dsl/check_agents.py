@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from . import ast
-from .checker import Context, suggest
+from .checker import Context, _range, defined_at, shown, suggest
+from .diagnostics import Edit, Fix, Note
 from .fuzzy import HEDGES, LOGICS
 from .model import Agent, CheckedRule, Otherwise, Reflex
-from .units import DIMENSIONLESS, TIME
+from .units import DIMENSIONLESS, TIME, parse_unit
 
 _ALL = {"shape", "parameter", "signed", "sensor"}
 _DECAYING = {"shape", "parameter", "signed"}
@@ -130,7 +131,29 @@ def _step(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting, parameter) ->
         return None
     if parameter is None:
         return None  # the undefined parameter is reported already
-    step = ctx.si(setting.value, parameter.dimension, f"the step of '{parameter.name}'")
+    unit = parameter.unit
+    note = defined_at(f"parameter '{parameter.name}'", parameter.decl.name.span)
+    step = ctx.si(setting.value, parameter.dimension, f"the step of '{parameter.name}'",
+                  unit=unit, notes=(note,))
+    lo, hi = parameter.bounds
+    if step is not None and abs(step) > hi - lo:
+        scale = parse_unit(unit).scale
+        written = f"{setting.value.value:g} {setting.value.unit or ''}".strip()
+        same = setting.value.unit == unit
+        help = (f"a step is one change of '{parameter.name}', a small part of its range; such "
+                f"as '{(hi - lo) / scale / 10:.3g} {unit}'")
+        fix = None
+        if not same and abs(setting.value.value) * scale <= hi - lo:
+            meant = f"{setting.value.value:g} {unit}"
+            help = f"did you mean '{meant}'? ({help})"
+            fix = Fix(f"write '{meant}'", (Edit(setting.value.span, meant),), safe=False)
+        ctx.error("E114", f"the step of '{parameter.name}' is {written}"
+                  f"{'' if same else f' ({shown(abs(step), unit)})'}, more than its whole "
+                  f"range {_range(lo, hi, unit)} "
+                  f"({shown(hi - lo, unit)})", setting.value.span, help=help,
+                  notes=(Note(f"'{parameter.name}' is in {_range(lo, hi, unit)}",
+                              parameter.decl.name.span),), fix=fix)
+        return None
     if step is not None and (step <= 0 if decl.kind == "signed" else step == 0):
         need = "positive (the sign comes from the confidence)" if decl.kind == "signed" \
             else "non-zero"
@@ -182,7 +205,8 @@ def _setting(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting):
         return None
     code, ok, where = _LIMITS[key]
     if not ok(number):
-        ctx.error(code, f"{key.replace('_', ' ')} must lie {where}, got {number:g}", value.span)
+        ctx.error(code, f"{key.replace('_', ' ')} must lie {where}, got {number:g}", value.span,
+                  **_fraction_help(value, number, ok, key, where))
         return None
     ctx.tunable(value, f"{decl.name.text}.{key}", ok,
                 f"{key.replace('_', ' ')} must lie {where}")
@@ -193,6 +217,21 @@ def _setting(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting):
 _LIMITS = {"threshold": ("E109", lambda x: 0.0 < x < 1.0, "inside (0, 1)"),
            "floor": ("E110", lambda x: 0.0 <= x <= 1.0, "inside [0, 1]"),
            "reflex_level": ("E109", lambda x: 0.0 < x <= 1.0, "inside (0, 1]")}
+
+
+def _fraction_help(quantity: ast.Quantity, number: float, ok, setting: str | None,
+                   where: str) -> dict:
+    """These numbers are fractions of full confidence. A setting written as a percentage
+    (`threshold: 25`) is the usual slip; an amount above 1 has no one likely meaning."""
+    if setting is not None and quantity.unit is None and number >= 10 and ok(number / 100):
+        meant = f"{number / 100:g}"
+        return {"help": f"write a fraction: '{setting}: {meant}' (or '{setting}: {number:g} "
+                f"percent')",
+                "fix": Fix(f"write '{meant}'", (Edit(quantity.span, meant),), safe=False)}
+    if setting is not None:
+        return {"help": f"write a fraction {where}, such as '{setting}: 0.5'"}
+    return {"help": "write a fraction of full confidence, from 0 to 1: '1' for all of it, "
+            "'0.3' for a third"}
 
 
 def _otherwise(ctx: Context, decl: ast.AgentDecl, value, wrong: str, span: ast.Span):
@@ -222,7 +261,9 @@ def _unit_interval(ctx: Context, quantity: ast.Quantity, what: str,
                    label: str) -> float | None:
     number = ctx.si(quantity, DIMENSIONLESS, what)
     if number is not None and not 0.0 <= number <= 1.0:
-        ctx.error("E107", f"{what} must lie in [0, 1], got {number:g}", quantity.span)
+        ctx.error("E107", f"{what} must lie in [0, 1], got {number:g}", quantity.span,
+                  **_fraction_help(quantity, number, lambda x: 0.0 <= x <= 1.0, None,
+                                   "in [0, 1]"))
         return None
     if number is not None:
         ctx.tunable(quantity, label, lambda x: 0.0 <= x <= 1.0, f"{what} must lie in [0, 1]")
@@ -264,6 +305,8 @@ def _test(ctx: Context, test: ast.Test) -> str | None:
     name = test.feature.text
     feature = ctx.program.features.get(name)
     if feature is None or not ctx.visible(name, test.feature.span):
+        if name in ctx.broken and ctx.visible(name, test.feature.span):
+            return None  # the feature's own error says it all
         if name in ctx.program.features:
             ctx.error("E101", f"feature '{name}' is defined in another file; add a 'use' of it",
                       test.feature.span)
@@ -285,13 +328,16 @@ def _test(ctx: Context, test: ast.Test) -> str | None:
         if hedge.text not in HEDGES:
             ctx.error("E103", f"unknown hedge '{hedge.text}'", hedge.span)
     if set_name not in feature.sets:
-        owners = [f.name for f in ctx.program.features.values()
+        owners = [f for f in ctx.program.features.values()
                   if set_name in f.sets or set_name in f.values]
-        if owners:
-            ctx.error("E103", f"set '{set_name}' belongs to '{owners[0]}', not to '{name}' "
-                      f"(sets of '{name}': {', '.join(feature.sets) or 'none'})", test.set.span)
-        elif set_name in {s.name.text for s in feature.decl.sets}:
+        if set_name in {s.name.text for s in feature.decl.sets}:
             return name  # the set itself is invalid and was reported at its definition
+        if owners:
+            ctx.error("E103", f"set '{set_name}' belongs to '{owners[0].name}', not to "
+                      f"'{name}' (sets of '{name}': {', '.join(feature.sets) or 'none'})",
+                      test.set.span, notes=(defined_at(f"'{name}'", feature.decl.name.span),
+                                            defined_at(f"'{owners[0].name}'",
+                                                       owners[0].decl.name.span)))
         else:
             ctx.error("E101", f"undefined set '{set_name}' of '{name}'"
                       f"{suggest(set_name, feature.sets)}", test.set.span)

@@ -10,14 +10,18 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
+from collections import Counter
 from pathlib import Path
 
 from . import ast
-from .diagnostics import Diagnostic
+from .diagnostics import Diagnostic, Edit, Fix, Note
 from .fuzzy import LOGICS, SHAPES, canonical
 from .loader import Loaded
 from .model import Feature, FuzzySet, Parameter, Program, Tunable
 from .units import DIMENSIONLESS, TIME, Dimension, describe, example_unit, parse_unit
+
+_DID_YOU_MEAN = re.compile(r"did you mean '([A-Za-z_]\w*)'\?")
 
 
 class Context:
@@ -31,30 +35,101 @@ class Context:
         self.family_origin: dict[str, Path] = {}  # families have a namespace of their own
         self.untunable: set[ast.Span] = set()  # numbers whose `tune` is E123 (see `_untunable`)
         self._tune_si: dict[ast.Span, tuple[float, float]] = {}  # checked ranges, in SI
+        # features declared but invalid (a bad domain): rules that read them say nothing more
+        self.broken: set[str] = set()
+        self.program_decls: dict[str, ast.FeatureDecl] = {}  # feature name -> declaration
+        self._units: dict[Path, Counter] = {}
 
-    def error(self, code: str, message: str, span: ast.Span) -> None:
-        self.diagnostics.append(Diagnostic(code, message, span))
+    def error(self, code: str, message: str, span: ast.Span, *, help: str | None = None,
+              notes: tuple[Note, ...] = (), fix: Fix | None = None) -> None:
+        if fix is None and help is None:
+            help, fix = self._rename(message, span)
+        self.diagnostics.append(Diagnostic(code, message, span, help, notes, fix))
 
-    def si(self, quantity: ast.Quantity, dimension: Dimension, what: str) -> float | None:
-        """The SI value of a quantity that must have `dimension`, else a diagnostic."""
-        unit = parse_unit(quantity.unit)
-        if unit.dimension != dimension:
-            written = f"{_fmt(quantity.value)} {quantity.unit}" if quantity.unit else _fmt(
-                quantity.value)
-            hint = example_unit(dimension)
-            self.error(
-                "E106",
-                f"{what} is {_a(describe(dimension))}, but '{written}' is "
-                f"{_a(describe(unit.dimension))}" + (
-                    " (write it without a unit)" if dimension == DIMENSIONLESS
-                    else f" (write it in {hint}, for example)"
-                ),
-                quantity.span,
-            )
+    def _rename(self, message: str, span: ast.Span) -> tuple[str | None, Fix | None]:
+        """A did-you-mean with one candidate, about the very word under the span, is a
+        certain fix: replace the word."""
+        match = _DID_YOU_MEAN.search(message)
+        if match is None or message.startswith("shape agent") or span.line != span.end_line:
+            return None, None
+        word = self.text_at(span)
+        if not word or f"'{word}'" not in message[:match.start()]:
+            return None, None
+        candidate = match.group(1)
+        if candidate == word:  # the name exists but this file cannot see it
+            return None, None
+        return (f"replace '{word}' with '{candidate}'",
+                Fix(f"replace '{word}' with '{candidate}'", (Edit(span, candidate),)))
+
+    def text_at(self, span: ast.Span) -> str | None:
+        """The source text of a one-line span."""
+        source = self.loaded.sources.get(span.path)
+        if source is None:
             return None
+        lines = source.splitlines()
+        if not 1 <= span.line <= len(lines):
+            return None
+        return lines[span.line - 1][span.column - 1:span.end_column - 1]
+
+    def file_unit(self, path: Path, dimension: Dimension) -> tuple[str | None, bool]:
+        """The unit this file writes most for `dimension`, and whether it is the only one."""
+        if path not in self._units:
+            counts: Counter = Counter()
+            for rule_file in self.loaded.files:
+                if rule_file.path == path:
+                    for quantity in ast.quantities(rule_file.items):
+                        if quantity.unit is not None:
+                            counts[quantity.unit] += 1
+            self._units[path] = counts
+        found = [(n, u) for u, n in self._units[path].items()
+                 if parse_unit(u).dimension == dimension]
+        if not found:
+            return None, False
+        return max(found)[1], len(found) == 1
+
+    def si(self, quantity: ast.Quantity, dimension: Dimension, what: str, *,
+           unit: str | None = None, notes: tuple[Note, ...] = ()) -> float | None:
+        """The SI value of a quantity that must have `dimension`, else a diagnostic.
+        `unit`: the unit this place is written in (a feature's, a parameter's), for the fix."""
+        written_unit = parse_unit(quantity.unit)
+        if written_unit.dimension != dimension:
+            if quantity.unit is None and self.loaded.unit_was_unknown(quantity.span):
+                return None  # an unknown unit, reported where it is written
+            self._mismatch(quantity, dimension, what, unit, notes)
+            return None
+        unit = written_unit
         if quantity.tune is not None and quantity.number not in self.untunable:
             self._tune_range(quantity, what)
         return quantity.value * unit.scale
+
+    def _mismatch(self, quantity: ast.Quantity, dimension: Dimension, what: str,
+                  unit: str | None, notes: tuple[Note, ...]) -> None:
+        """E106 with the unit to write: the place's own, else the one the file uses."""
+        written = f"{_fmt(quantity.value)} {quantity.unit}" if quantity.unit else _fmt(
+            quantity.value)
+        have = parse_unit(quantity.unit).dimension
+        certain = unit is not None
+        if unit is None:
+            unit, certain = self.file_unit(quantity.span.path, dimension)
+        unit = unit or example_unit(dimension)
+        help, fix = None, None
+        if dimension == DIMENSIONLESS:
+            hint = " (write it without a unit)"
+            help = f"write '{_fmt(quantity.value)}' without a unit"
+            fix = Fix(help, (Edit(quantity.span, _fmt(quantity.value)),), safe=False)
+        elif quantity.unit is None:
+            hint = f" (write it in {unit})"
+            help = f"write '{written} {unit}'"
+            end = quantity.span
+            at = ast.Span(end.path, end.end_line, end.end_column, end.end_line, end.end_column)
+            fix = Fix(f"add the unit '{unit}'", (Edit(at, f" {unit}"),), safe=certain)
+        else:
+            hint = f" (write it in {unit})"
+            help = f"{what} takes {_a(describe(dimension))}, such as '{_fmt(quantity.value)} " \
+                   f"{unit}'"
+        self.error("E106", f"{what} is {_a(describe(dimension))}, but '{written}' is "
+                   f"{_a(describe(have))}{hint}", quantity.span, help=help, notes=notes,
+                   fix=fix)
 
     def _tune_range(self, quantity: ast.Quantity, what: str) -> None:
         """Both ends of a `tune [low, high]` in the number's dimension, low below high, and
@@ -125,15 +200,39 @@ def _written(low: float, high: float, unit: str | None) -> str:
     return f"[{_fmt(low)}, {_fmt(high)}]" + (f" {unit}" if unit else "")
 
 
+def _range(lo_si: float, hi_si: float, unit: str | None) -> str:
+    """A domain as the file writes one: '[0 deg, 45 deg]'."""
+    return f"[{shown(lo_si, unit)}, {shown(hi_si, unit)}]"
+
+
 def suggest(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    """'; did you mean ...?' with the one or two closest names (a fix only when one)."""
+    close = difflib.get_close_matches(word, list(choices), n=2)
+    if len(close) == 2 and difflib.SequenceMatcher(None, word, close[0]).ratio() > \
+            difflib.SequenceMatcher(None, word, close[1]).ratio() + 0.1:
+        close = close[:1]  # one clearly closer than the other
+    if not close:
+        return ""
+    return "; did you mean " + " or ".join(f"'{c}'" for c in close) + "?"
 
 
-def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
-    """Check loaded files; the program is returned only when there is no error."""
+def defined_at(what: str, span: ast.Span) -> Note:
+    return Note(f"{what} is defined here", span)
+
+
+def shown(value_si: float, unit: str | None) -> str:
+    """An SI value in the unit the file writes: '0.3 m' in cm is '30 cm'."""
+    scale = parse_unit(unit).scale
+    return f"{value_si / scale:.4g}" + (f" {unit}" if unit else "")
+
+
+def check(loaded: Loaded, provided=None) -> tuple[Program | None, list[Diagnostic]]:
+    """Check loaded files; the program is returned only when there is no error.
+    `provided` (an `inputs.Provided`): what the runtime writes, to find features nothing
+    provides (E126); None skips that check."""
     from .check_agents import check_agents
     from .check_families import check_families
+    from .inputs import check_inputs
 
     ctx = Context(loaded)
     _untunable(ctx)
@@ -157,6 +256,8 @@ def check(loaded: Loaded) -> tuple[Program | None, list[Diagnostic]]:
     _keywords(ctx)
     check_families(ctx)
     check_agents(ctx)
+    if provided is not None:
+        check_inputs(ctx, provided)
     ctx.program.tunables.sort(key=lambda t: (str(t.quantity.span.path), t.quantity.span.line,
                                              t.quantity.span.column))
     ctx.diagnostics.sort(key=Diagnostic.sort_key)
@@ -244,6 +345,7 @@ def _domain(ctx: Context, domain: tuple[ast.Quantity, ast.Quantity], what: str):
 
 def _feature(ctx: Context, decl: ast.FeatureDecl, rule_file: ast.RuleFile) -> None:
     name = decl.name.text
+    ctx.program_decls[name] = decl
     if decl.categorical:
         values: list[str] = []
         for value in decl.values:
@@ -256,6 +358,7 @@ def _feature(ctx: Context, decl: ast.FeatureDecl, rule_file: ast.RuleFile) -> No
         return
     checked = _domain(ctx, decl.domain, f"feature '{name}'")
     if checked is None:
+        ctx.broken.add(name)
         return
     dimension, (lo, hi) = checked
     period = (hi - lo) if decl.circular else None
@@ -291,9 +394,21 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
                   decl.span)
         return None
     what = f"set '{decl.name.text}' of '{feature}'"
-    values = [ctx.si(arg, dimension, what) for arg in decl.args]
+    fdecl = ctx.program_decls.get(feature)
+    unit = fdecl.domain[0].unit if fdecl is not None else None
+    values = [ctx.si(arg, dimension, what, unit=unit) for arg in decl.args]
     if any(v is None for v in values):
         return None
+    lo, hi = domain
+    where = _range(lo, hi, unit)
+    notes = (Note(f"the domain of '{feature}' is {where}", fdecl.name.span),) if fdecl else ()
+    if period is None:  # before the order: `10 rad` for `10 deg` is out of order too
+        checks = values[:1] if shape == "gaussian" else values
+        for arg, value in zip(decl.args, checks, strict=False):
+            if not lo - 1e-12 <= value <= hi + 1e-12:
+                ctx.error("E105", *_outside(arg, value, unit, (lo, hi), what, feature),
+                          arg.span, notes=notes, **_outside_fix(arg, unit, (lo, hi), where))
+                return None
     if shape == "gaussian":
         if values[1] <= 0:
             ctx.error("E104", f"{what}: gaussian sigma must be positive", decl.args[1].span)
@@ -308,22 +423,41 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
                       decl.args[bad].span)
             return None
     membership = canonical(shape, tuple(values), period)
-    lo, hi = domain
     if period is not None:
         spread = max(membership.breakpoints) - min(membership.breakpoints)
         if spread > period + 1e-12 or not lo <= membership.centre <= hi:
+            said = (f"it spans {shown(spread, unit)}, more than one turn ({shown(period, unit)})"
+                    if spread > period + 1e-12 else
+                    f"its centre {shown(membership.centre, unit)} lies outside {where}")
             ctx.error("E105", f"{what} must centre inside the circular domain and span at most "
-                      f"one turn", decl.span)
+                      f"one turn: {said}", decl.span, notes=notes,
+                      help=f"shift its values by a whole turn ({shown(period, unit)}) so that "
+                      f"its centre lies in {where}" if spread <= period + 1e-12 else
+                      "narrow the set to at most one turn")
             return None
-    else:
-        checks = values[:1] if shape == "gaussian" else values
-        for arg, value in zip(decl.args, checks, strict=False):
-            if not lo - 1e-12 <= value <= hi + 1e-12:
-                ctx.error("E105", f"{what}: {_fmt(arg.value)} {arg.unit or ''} lies outside the "
-                          f"domain of '{feature}'".replace("  ", " "), arg.span)
-                return None
     _tunable_set(ctx, decl, feature, values, domain, period)
     return membership
+
+
+def _outside(arg: ast.Quantity, value: float, unit: str | None, bounds: tuple[float, float],
+             what: str, owner: str) -> tuple[str]:
+    """'{what}: 10 rad (572.958 deg) lies outside [0 deg, 45 deg], the domain of 'f''."""
+    written = f"{_fmt(arg.value)}" + (f" {arg.unit}" if arg.unit else "")
+    converted = f" ({shown(value, unit)})" if arg.unit != unit else ""
+    where = _range(*bounds, unit)
+    return (f"{what}: {written}{converted} lies outside {where}, the domain of '{owner}'",)
+
+
+def _outside_fix(arg: ast.Quantity, unit: str | None, bounds: tuple[float, float],
+                 where: str) -> dict:
+    """When the number written in the domain's unit fits, the unit is the likely mistake
+    (`rad` typed for `deg`): a fix to confirm, not a certain one."""
+    scale = parse_unit(unit).scale
+    if arg.unit != unit and bounds[0] - 1e-12 <= arg.value * scale <= bounds[1] + 1e-12:
+        meant = f"{_fmt(arg.value)}" + (f" {unit}" if unit else "")
+        return {"help": f"did you mean '{meant}'? (the domain is written in {unit or 'no unit'})",
+                "fix": Fix(f"write '{meant}'", (Edit(arg.span, meant),), safe=False)}
+    return {"help": f"move it inside {where}, or widen the domain"}
 
 
 def _tunable_set(ctx: Context, decl: ast.SetDecl, feature: str, values: list[float],
@@ -380,8 +514,12 @@ def _parameter(ctx: Context, decl: ast.ParameterDecl) -> None:
         if decl.default is not None:
             default = ctx.si(decl.default, dimension, f"the default of '{decl.name.text}'")
             if default is not None and not bounds[0] <= default <= bounds[1]:
-                ctx.error("E105", f"the default of '{decl.name.text}' lies outside its range",
-                          decl.default.span)
+                unit = decl.domain[0].unit
+                where = _range(*bounds, unit)
+                ctx.error("E105", *_outside(decl.default, default, unit, bounds,
+                                            f"the default of '{decl.name.text}'",
+                                            decl.name.text), decl.default.span,
+                          **_outside_fix(decl.default, unit, bounds, where))
                 default = None
         ctx.program.parameters[decl.name.text] = Parameter(
             decl.name.text, decl.doc, dimension, decl.domain[0].unit, bounds, decl, default)
@@ -394,6 +532,8 @@ def _rates(ctx: Context) -> None:
             continue
         span = feature.decl.rate_of.span
         source = ctx.program.features.get(feature.rate_of)
+        if feature.rate_of in ctx.broken and ctx.visible(feature.rate_of, span):
+            continue  # its error is at its declaration
         if source is None or not ctx.visible(feature.rate_of, span):
             ctx.error("E101", f"undefined feature '{feature.rate_of}'"
                       f"{suggest(feature.rate_of, ctx.program.features)}", span)

@@ -7,7 +7,7 @@ them, so a code is never reused for another meaning.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
 
@@ -53,6 +53,7 @@ CODES: dict[str, str] = {
     "E123": "'tune' on a number that cannot be tuned",
     "E124": "'use' of a file outside the folders being checked",
     "E125": "no rule files to check: nothing would run",
+    "E126": "a feature that a rule reads but nothing provides: it could only ever be missing",
     "W201": "part of a feature's domain is covered by no set",
     "W202": "rule can never fire",
     "W203": "unused set",
@@ -65,10 +66,39 @@ WINDOW = 120  # characters of a source line shown under a diagnostic, at most
 
 
 @dataclass(frozen=True, slots=True)
+class Note:
+    """A second location that explains the first: where a set or feature is defined."""
+
+    message: str
+    span: Span | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Edit:
+    """Replace the text of `span` (end exclusive) with `content`."""
+
+    span: Span
+    content: str
+
+
+@dataclass(frozen=True, slots=True)
+class Fix:
+    """Edits that repair a diagnostic. `safe` fixes are certain (`nudge check --fix` applies
+    them); the others are a likely intent that the author should confirm."""
+
+    message: str
+    edits: tuple[Edit, ...]
+    safe: bool = True
+
+
+@dataclass(frozen=True, slots=True)
 class Diagnostic:
     code: str
     message: str
     span: Span
+    help: str | None = None  # the fix in words, rustc's `help:` line
+    notes: tuple[Note, ...] = field(default=())
+    fix: Fix | None = None
 
     @property
     def severity(self) -> Severity:
@@ -81,10 +111,10 @@ class Diagnostic:
         """`path:line:col: CODE message`, then the source line and a caret under the span."""
         head = f"{self.span.path}:{self.span.line}:{self.span.column}: {self.code} {self.message}"
         if source is None:
-            return head
+            return "\n".join([head, *self._footer(5)])
         lines = source.splitlines()
         if not 1 <= self.span.line <= len(lines):
-            return head
+            return "\n".join([head, *self._footer(5)])
         text = lines[self.span.line - 1].expandtabs(1)
         start = max(self.span.column - 1, 0)
         if self.span.end_line == self.span.line and self.span.end_column > self.span.column:
@@ -99,7 +129,17 @@ class Diagnostic:
             width = max(1, min(width, WINDOW - (start - (3 if left else 0))))
         gutter = f"{self.span.line:>4} | "
         caret = " " * (len(gutter) - 2) + "| " + " " * start + "^" + "~" * (width - 1)
-        return f"{head}\n{gutter}{text}\n{caret}"
+        return "\n".join([head, f"{gutter}{text}", caret, *self._footer(len(gutter) - 2)])
+
+    def _footer(self, indent: int) -> list[str]:
+        """rustc's `= help:` and `= note:` lines under the caret."""
+        pad = " " * indent
+        out = [f"{pad}= help: {self.help}"] if self.help else []
+        for note in self.notes:
+            where = (f"{note.span.path}:{note.span.line}:{note.span.column}: "
+                     if note.span is not None else "")
+            out.append(f"{pad}= note: {where}{note.message}")
+        return out
 
     def to_json(self) -> dict:
         return {
@@ -109,7 +149,29 @@ class Diagnostic:
             "code": self.code,
             "message": self.message,
             "severity": self.severity.value,
+            "help": self.help,
+            "notes": [_note_json(note) for note in self.notes],
+            "fix": _fix_json(self.fix),
         }
+
+
+def _location(span: Span) -> dict:
+    return {"filename": str(span.path), "location": {"row": span.line, "column": span.column},
+            "end_location": {"row": span.end_line, "column": span.end_column}}
+
+
+def _note_json(note: Note) -> dict:
+    where = _location(note.span) if note.span is not None else {
+        "filename": None, "location": None, "end_location": None}
+    return {"message": note.message, **where}
+
+
+def _fix_json(fix: Fix | None) -> dict | None:
+    """ruff's shape: applicability, message and edits with exclusive end locations."""
+    if fix is None:
+        return None
+    return {"applicability": "safe" if fix.safe else "unsafe", "message": fix.message,
+            "edits": [{"content": e.content, **_location(e.span)} for e in fix.edits]}
 
 
 class NudgeError(Exception):

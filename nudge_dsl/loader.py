@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import ast
-from .diagnostics import Diagnostic, NudgeError, point_span
-from .parser import parse_text
+from .diagnostics import Diagnostic, point_span
+from .parser import parse_recovering
 
 
 @dataclass(slots=True)
@@ -27,7 +27,14 @@ class Loaded:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     uses: dict[Path, list[Path]] = field(default_factory=dict)  # resolved path -> resolved
     sources: dict[Path, str] = field(default_factory=dict)  # display path -> text
+    # where an unknown unit was read past: (line, column) of the word, by display path
+    unknown_units: dict[Path, set[tuple[int, int]]] = field(default_factory=dict)
     _scopes: dict[Path, set[Path]] = field(default_factory=dict)  # asked for every name
+
+    def unit_was_unknown(self, span: ast.Span) -> bool:
+        """Whether a bare number at `span` had a unit that was reported as unknown."""
+        words = self.unknown_units.get(span.path, ())
+        return any((span.end_line, span.end_column + gap) in words for gap in range(1, 8))
 
     def scope(self, path: Path) -> set[Path]:
         """The resolved files whose definitions `path` can see (itself included)."""
@@ -48,10 +55,15 @@ class Loaded:
         return seen
 
 
+def _key(path: Path) -> Path:
+    """How an editor's buffer is looked up: the absolute path with '..' folded."""
+    return Path(os.path.abspath(path))
+
+
 MAX_BYTES = 1_000_000  # a rule file larger than this is refused, not parsed for minutes
 
 
-def expand(paths: Iterable[Path]) -> list[Path]:
+def expand(paths: Iterable[Path], overlay: dict[Path, str] | None = None) -> list[Path]:
     """Files as given, folders as their `*.nudge` files (recursively, sorted, without
     following symbolic links to folders, so a link loop cannot trap the walk)."""
     out: list[Path] = []
@@ -62,7 +74,7 @@ def expand(paths: Iterable[Path]) -> list[Path]:
                 subfolders.sort()
                 found.extend(Path(folder) / n for n in names if n.endswith(".nudge"))
             out.extend(sorted(found))
-        elif os.path.lexists(path):
+        elif os.path.lexists(path) or (overlay and _key(path) in overlay):
             out.append(path)
         else:
             raise FileNotFoundError(f"{path}: no such file or folder")
@@ -86,15 +98,18 @@ def roots_of(paths: Iterable[Path]) -> list[Path]:
     return out
 
 
-def load(paths: Iterable[Path], *, roots: Iterable[Path] = ()) -> Loaded:
+def load(paths: Iterable[Path], *, roots: Iterable[Path] = (),
+         overlay: dict[Path, str] | None = None) -> Loaded:
     """Every file and what it uses. `use` may reach only into the folders the paths name
-    and `roots` (a rule file must not be a way to read any file on the machine)."""
+    and `roots` (a rule file must not be a way to read any file on the machine).
+    `overlay`: text by resolved path that stands for the file on disk (an editor's buffer)."""
     paths = list(paths)
     loaded = Loaded()
     done: dict[Path, ast.RuleFile | None] = {}
     allowed = [*roots_of(paths), *(Path(r).resolve() for r in roots)]
-    for path in expand(paths):
-        _load_one(path, loaded, done, stack=[], allowed=allowed)
+    overlay = overlay or {}
+    for path in expand(paths, overlay):
+        _load_one(path, loaded, done, stack=[], allowed=allowed, overlay=overlay)
     return loaded
 
 
@@ -118,8 +133,9 @@ def _unreadable(path: Path) -> str | None:
 
 
 def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
-              allowed: list[Path]) -> None:
-    problem = _unreadable(path)
+              allowed: list[Path], overlay: dict[Path, str]) -> None:
+    in_memory = overlay.get(_key(path))
+    problem = None if in_memory is not None else _unreadable(path)
     if problem is not None:
         loaded.diagnostics.append(Diagnostic("E003" if "cannot read" not in problem
                                              else "E002", problem, point_span(path, 1, 1)))
@@ -129,7 +145,7 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
         return
     done[key] = None
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = in_memory if in_memory is not None else path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as error:
         loaded.sources[path] = path.read_bytes().decode("utf-8", errors="replace")
         loaded.diagnostics.append(
@@ -143,10 +159,11 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
         )
         return
     loaded.sources[path] = text
-    try:
-        rule_file = parse_text(text, path)
-    except NudgeError as error:
-        loaded.diagnostics.extend(error.diagnostics)
+    rule_file, problems, unknown = parse_recovering(text, path)
+    loaded.diagnostics.extend(problems)
+    if unknown:
+        loaded.unknown_units[path] = unknown
+    if rule_file is None:
         return
     done[key] = rule_file
     loaded.uses[key] = []
@@ -170,7 +187,7 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
             loaded.diagnostics.append(Diagnostic("E111", f"include cycle: {cycle}", use.span))
             continue
         try:
-            found = target.is_file()
+            found = _key(target) in overlay or target.is_file()
         except OSError:  # a name too long for the file system, say
             found = False
         if not found:
@@ -179,6 +196,6 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
                 use.span))
             continue
         loaded.uses[key].append(target_key)
-        _load_one(target, loaded, done, chain, allowed=allowed)
+        _load_one(target, loaded, done, chain, allowed=allowed, overlay=overlay)
     # After its includes, so that a definition repeated here is the one reported twice.
     loaded.files.append(rule_file)

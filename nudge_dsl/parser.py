@@ -19,8 +19,8 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from . import ast
-from .diagnostics import Diagnostic, RuleSyntaxError, point_span
-from .units import UNIT_SYMBOLS
+from .diagnostics import Diagnostic, Edit, Fix, Note, RuleSyntaxError, point_span
+from .units import UNIT_SYMBOLS, suggest_unit
 
 # How each terminal of the grammar is said to a person.
 _WORDS: dict[str, str] = {
@@ -171,11 +171,53 @@ def _unknown_unit(text: str, path: Path, line: int, column: int, word: str) -> D
     if before and re.fullmatch(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", before[-1][0]):
         if word not in KEYWORDS and re.fullmatch(r"[A-Za-z_]\w*", word):
             known = ", ".join(UNIT_SYMBOLS)
+            span = point_span(path, line, column, len(word))
+            meant = suggest_unit(word)
+            if meant is None:
+                return Diagnostic("E106", f"unknown unit '{word}'; known units: {known}", span)
+            number = before[-1][0]
             return Diagnostic(
-                "E106", f"unknown unit '{word}'; known units: {known}",
-                point_span(path, line, column, len(word)),
-            )
+                "E106", f"unknown unit '{word}'; did you mean '{meant}'?", span,
+                help=f"write '{number} {meant}'", notes=(Note(f"known units: {known}"),),
+                fix=Fix(f"replace '{word}' with '{meant}'", (Edit(span, meant),)))
     return None
+
+
+MAX_RECOVERIES = 50  # unknown units read past in one file, at most
+
+
+def parse_recovering(text: str, path: Path
+                     ) -> tuple[ast.RuleFile | None, list[Diagnostic], set[tuple[int, int]]]:
+    """Parse, reading past unknown units: each is reported (E106) and blanked out, so that
+    the rest of the file is still parsed and checked (one mistake, one error, and every
+    other error of the file too). Returns the file (None after any other syntax error),
+    the diagnostics, and the (line, column) of every unknown unit."""
+    problems: list[Diagnostic] = []
+    unknown: set[tuple[int, int]] = set()
+    current = text
+    for _ in range(MAX_RECOVERIES):
+        try:
+            parsed = parse_text(current, path)
+        except RuleSyntaxError as error:
+            problems.extend(error.diagnostics)
+            first = error.diagnostics[0]
+            if first.code != "E106" or first.span.line != first.span.end_line:
+                return None, problems, unknown
+            current = _blank(current, first.span)
+            unknown.add((first.span.line, first.span.column))
+            continue
+        return (parsed if current is text else ast.RuleFile(path, text, parsed.items),
+                problems, unknown)
+    return None, problems, unknown
+
+
+def _blank(text: str, span: ast.Span) -> str:
+    """The text with one line's span replaced by as many spaces (positions unchanged)."""
+    lines = text.split("\n")
+    row = lines[span.line - 1]
+    lines[span.line - 1] = (row[:span.column - 1] + " " * (span.end_column - span.column)
+                            + row[span.end_column - 1:])
+    return "\n".join(lines)
 
 
 def _accepted(error: UnexpectedToken) -> set[str]:

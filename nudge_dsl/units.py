@@ -7,6 +7,7 @@ ratio, is exactly the mistake a rule author makes, so we want it reported.
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 
@@ -121,3 +122,31 @@ def example_unit(dimension: Dimension) -> str:
         if dim == dimension:
             return symbol
     return "no unit" if dimension == DIMENSIONLESS else f"units of {describe(dimension)}"
+
+
+# How people write units that the language spells otherwise.
+_ALIASES: dict[str, str] = {
+    "sec": "s", "secs": "s", "second": "s", "seconds": "s", "msec": "ms",
+    "millisecond": "ms", "milliseconds": "ms", "mins": "min", "minute": "min",
+    "minutes": "min", "hr": "h", "hrs": "h", "hour": "h", "hours": "h",
+    "meter": "m", "meters": "m", "metre": "m", "metres": "m", "centimeter": "cm",
+    "centimeters": "cm", "centimetre": "cm", "centimetres": "cm", "millimeter": "mm",
+    "millimeters": "mm", "millimetre": "mm", "millimetres": "mm", "degree": "deg",
+    "degrees": "deg", "degs": "deg", "radian": "rad", "radians": "rad", "rads": "rad",
+    "newton": "N", "newtons": "N", "kilonewton": "kN", "kilonewtons": "kN",
+    "hertz": "Hz", "gram": "g", "grams": "g", "kilogram": "kg", "kilograms": "kg",
+    "pct": "percent", "per_cent": "percent",
+}
+
+
+def suggest_unit(word: str) -> str | None:
+    """The one unit a mistyped unit most likely means (`sec` is `s`), or None."""
+    if word in _ALIASES:
+        return _ALIASES[word]
+    by_case = [s for s in _BASE if s.lower() == word.lower()]
+    if len(by_case) == 1:
+        return by_case[0]
+    if word.lower() in _ALIASES:
+        return _ALIASES[word.lower()]
+    close = difflib.get_close_matches(word, list(_BASE) + list(_ALIASES), n=1, cutoff=0.75)
+    return _ALIASES.get(close[0], close[0]) if close else None

@@ -36,6 +36,7 @@ __all__ = [
     "compute_features",
     "force_axis",
     "in_si",
+    "rule_inputs",
     "shipped_geometry",
 ]
 
@@ -65,6 +66,16 @@ def in_si(features: dict[str, float | str], angles: tuple[str, ...] | None = Non
         if isinstance(value, float):
             out[name] = float(np.radians(value))
     return out
+
+
+def rule_inputs():
+    """What the runtime writes for rules to read besides the rule files' own features:
+    preprocessing's contract and the voting machinery's runner-up (for `nudge check`)."""
+    from nudge.dsl import Provided
+
+    from .keys import RUNNER_UP_CONFIDENCE
+
+    return Provided(preprocessing=FEATURE_NAMES, blackboard=(RUNNER_UP_CONFIDENCE,))
 
 
 def force_axis(force: np.ndarray | tuple[float, float]) -> str:

@@ -31,7 +31,8 @@ def test_text_diagnostic_shows_the_line_and_a_caret(capsys):
 
 def test_json_format_has_the_documented_fields(capsys):
     assert main(["check", "--format", "json", str(FIXTURES / "E109_threshold.nudge")]) == 1
-    [entry] = json.loads(capsys.readouterr().out)
+    # (the fixtures' made-up feature `spot` is also E126: nothing in the runtime provides it)
+    [entry] = [e for e in json.loads(capsys.readouterr().out) if e["code"] == "E109"]
     assert entry["code"] == "E109"
     assert entry["location"] == {"row": 4, "column": 16}
     assert entry["end_location"] == {"row": 4, "column": 17}
@@ -40,8 +41,13 @@ def test_json_format_has_the_documented_fields(capsys):
     assert "threshold" in entry["message"]
 
 
-def test_warnings_pass_unless_strict(capsys):
-    path = str(FIXTURES / "W203_unused_set.nudge")
+def test_warnings_pass_unless_strict(capsys, tmp_path):
+    # the W203 fixture's set, on a feature the runtime provides (else E126)
+    text = (FIXTURES / "W203_unused_set.nudge").read_text().replace("feature f ", "feature "
+                                                                     "duration ")
+    (tmp_path / "w203.nudge").write_text(text.replace("when f is", "when duration is")
+                                         .replace("or f is", "or duration is"))
+    path = str(tmp_path / "w203.nudge")
     assert main(["check", path]) == 0
     assert main(["check", "--strict", path]) == 1
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from nudge.dsl import CODES, check_paths
+from nudge.runtime.features import rule_inputs
 
 FIXTURES = Path(__file__).parent / "fixtures"
 MARK = re.compile(r"^(\s*#\s*)(\^)\s*([EW]\d{3})\s*$")
@@ -44,7 +45,8 @@ def fixture_cases():
 
 @pytest.mark.parametrize(("path", "target", "code", "line", "column"), fixture_cases())
 def test_fixture_reports_its_code_at_the_mark(path, target, code, line, column):
-    result = check_paths([target])
+    # E126 needs to know what the runtime provides, as `nudge check` does
+    result = check_paths([target], provided=rule_inputs() if code == "E126" else None)
     where = [(d.code, d.span.line, d.span.column) for d in result.diagnostics
              if d.span.path.resolve() == path.resolve()]
     assert (code, line, column) in where, result.diagnostics
