@@ -13,14 +13,24 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from . import __version__, bench_cmd, check_cmd, explain_cmd, live_cmd, plot_cmd, sim_cmd, tune_cmd
+from . import (
+    __version__,
+    bench_cmd,
+    check_cmd,
+    explain_cmd,
+    live_cmd,
+    lsp_cmd,
+    plot_cmd,
+    sim_cmd,
+    tune_cmd,
+)
 
 INTERNAL_ERROR = 3
 
 # Each module imports its heavy layers (MuJoCo, matplotlib) inside `run`, so `nudge check`
 # never pays for them.
 _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
-             "live": live_cmd, "bench": bench_cmd, "tune": tune_cmd}
+             "live": live_cmd, "bench": bench_cmd, "tune": tune_cmd, "lsp": lsp_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
