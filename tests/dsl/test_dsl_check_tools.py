@@ -1,0 +1,56 @@
+"""`nudge check --explain`, `--fix` and `--diff` as a user runs them."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+from nudge.cli import main
+from nudge.dsl import CODES
+from nudge.dsl.explain import DOC, pages
+
+CASES = Path(__file__).parent / "cases"
+
+
+def test_every_code_has_an_explanation_with_a_wrong_and_a_right_example():
+    found = pages(DOC.read_text())
+    assert set(found) == set(CODES), sorted(set(CODES) ^ set(found))
+    for code, page in found.items():
+        assert "Wrong:" in page and "Right:" in page, code
+        assert page.count("```") >= 4, code
+        assert CODES[code] in page.splitlines()[0], code  # the heading says the meaning
+
+
+def test_explain_prints_the_page_and_refuses_an_unknown_code(capsys):
+    assert main(["check", "--explain", "e105"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("#### `E105`") and "right_shoulder(0.5 m, 1.5 m)" in out
+    assert "#### `E106`" not in out
+    assert main(["check", "--explain", "E999"]) == 2
+
+
+def test_diff_shows_the_certain_fixes_and_writes_nothing(tmp_path, capsys):
+    path = tmp_path / "u.nudge"
+    shutil.copy(CASES / "unknown_unit_and_undefined_set.nudge", path)
+    before = path.read_text()
+    assert main(["check", "--diff", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert "-    half_life: 15 sec\n+    half_life: 15 s\n" in out
+    assert "+    rule push: when magnitude is firm then excite 0.3" in out
+    assert path.read_text() == before
+
+
+def test_fix_applies_only_certain_fixes_and_then_reports_what_is_left(tmp_path, capsys):
+    for name in ("unknown_unit_and_undefined_set", "bare_number_on_an_angle",
+                 "threshold_and_amount"):
+        shutil.copy(CASES / f"{name}.nudge", tmp_path / f"{name}.nudge")
+    main(["check", "--fix", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "15 s\n" in (tmp_path / "unknown_unit_and_undefined_set.nudge").read_text()
+    assert "left_shoulder(10 deg, 30 deg)" in (tmp_path / "bare_number_on_an_angle.nudge"
+                                               ).read_text()
+    # `threshold: 25` may mean 0.25 or a slip of another kind: only a help, never rewritten
+    assert "threshold: 25" in (tmp_path / "threshold_and_amount.nudge").read_text()
+    assert re.search(r"E109 threshold must lie inside \(0, 1\), got 25", out)
+    assert "E106" not in out and "E101" not in out
