@@ -20,8 +20,9 @@ def pages(text: str) -> dict[str, str]:
     out = {}
     for match in _HEADING.finditer(text):
         rest = text[match.start():]
-        stop = re.search(r"^#{2,4} ", rest[1:], re.MULTILINE)
-        out[match.group(1)] = rest[:stop.start() + 1 if stop else len(rest)].strip()
+        body = rest.index("\n") + 1 if "\n" in rest else len(rest)
+        stop = re.compile(r"^#{2,4} ", re.MULTILINE).search(rest, body)
+        out[match.group(1)] = rest[:stop.start() if stop else len(rest)].strip()
     return out
 
 
