@@ -21,6 +21,7 @@ from . import (
     live_cmd,
     lsp_cmd,
     plot_cmd,
+    plot_sets_cmd,
     sim_cmd,
     tune_cmd,
 )
@@ -30,7 +31,8 @@ INTERNAL_ERROR = 3
 # Each module imports its heavy layers (MuJoCo, matplotlib) inside `run`, so `nudge check`
 # never pays for them.
 _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
-             "live": live_cmd, "bench": bench_cmd, "tune": tune_cmd, "lsp": lsp_cmd}
+             "live": live_cmd, "bench": bench_cmd, "tune": tune_cmd, "lsp": lsp_cmd,
+             "plot-sets": plot_sets_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
