@@ -117,14 +117,63 @@ def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
             batch = {n: rng.choice(g, GRID_LIMIT) for n, g in zip(names, grids, strict=True)}
         peak = float(np.max(condition_function(rule.condition, features, agent.logic)(batch)))
         if peak <= 1e-12:
-            out.append(Diagnostic("W202", f"{rule.kind} '{rule.label}' can never fire: its "
-                                  f"condition is 0 for every value of {', '.join(names)}",
-                                  rule.decl.span))
+            out.append(_never_fires(rule, names, _clash(rule.condition, batch, features,
+                                                        agent.logic)))
         elif rule.reflex is not None and peak < agent.reflex_level:
             out.append(Diagnostic("W202", f"reflex '{rule.label}' can never fire: its condition "
                                   f"peaks at {peak:.2f}, below the reflex level "
                                   f"{agent.reflex_level:g}", rule.decl.span))
     return out
+
+
+def _clash(condition: ast.Condition, batch: dict, features: dict[str, Feature],
+           logic: str) -> list[ast.Condition]:
+    """The fewest conjuncts of a dead condition that are still 0 together on the batch that
+    showed it dead: the tests that clash. Each conjunct left out in turn is dropped when the
+    rest stays 0 (no new sampling: the same points)."""
+    parts = list(condition.operands) if isinstance(condition, ast.And) else [condition]
+    if len(parts) == 1:
+        return parts
+
+    def dead(subset: list[ast.Condition]) -> bool:
+        sub = subset[0] if len(subset) == 1 else ast.And(tuple(subset), condition.span)
+        return float(np.max(condition_function(sub, features, logic)(batch))) <= 1e-12
+
+    kept = list(parts)
+    for part in parts:
+        rest = [p for p in kept if p is not part]
+        if rest and dead(rest):
+            kept = rest
+    return kept
+
+
+def _said(condition: ast.Condition) -> str:
+    """A condition as it could be written (hedges and `not` included)."""
+    if isinstance(condition, ast.Test):
+        words = [condition.feature.text, "is", *(["not"] if condition.negated else []),
+                 *(h.text for h in condition.hedges), condition.set.text]
+        return " ".join(words)
+    if isinstance(condition, ast.Not):
+        return f"not {_said(condition.operand)}"
+    joiner = " and " if isinstance(condition, ast.And) else " or "
+    return "(" + joiner.join(_said(c) for c in condition.operands) + ")"
+
+
+def _never_fires(rule, names: list[str], clash: list[ast.Condition]) -> Diagnostic:
+    """W202 at the first of the tests that clash, with the others as notes."""
+    from .diagnostics import Note
+
+    quoted = [f"'{_said(c)}'" for c in clash]
+    if len(clash) == 1:
+        why = f"{quoted[0]} is never true"
+    else:
+        why = ", ".join(quoted[:-1]) + f" and {quoted[-1]} are never true together"
+    notes = tuple(Note(f"'{_said(c)}' is here", c.span) for c in clash[1:])
+    return Diagnostic(
+        "W202", f"{rule.kind} '{rule.label}' can never fire: its condition is 0 for every value "
+        f"of {', '.join(names)}; {why}", clash[0].span,
+        help="remove one of them, or test another set" if len(clash) > 1 else
+        "test a set that can be true here", notes=notes)
 
 
 def _unused(program: Program) -> list[Diagnostic]:
