@@ -396,12 +396,12 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
     what = f"set '{decl.name.text}' of '{feature}'"
     fdecl = ctx.program_decls.get(feature)
     unit = fdecl.domain[0].unit if fdecl is not None else None
-    values = [ctx.si(arg, dimension, what, unit=unit) for arg in decl.args]
-    if any(v is None for v in values):
-        return None
     lo, hi = domain
     where = _range(lo, hi, unit)
     notes = (Note(f"the domain of '{feature}' is {where}", fdecl.name.span),) if fdecl else ()
+    values = [ctx.si(arg, dimension, what, unit=unit, notes=notes) for arg in decl.args]
+    if any(v is None for v in values):
+        return None
     if period is None:  # before the order: `10 rad` for `10 deg` is out of order too
         checks = values[:1] if shape == "gaussian" else values
         for arg, value in zip(decl.args, checks, strict=False):
