@@ -28,7 +28,9 @@ from . import (  # noqa: E402 - after the BLAS settings above, before numpy
     explain_cmd,
     export_cmd,
     live_cmd,
+    lsp_cmd,
     plot_cmd,
+    plot_sets_cmd,
     replay_cmd,
     sim_cmd,
     tune_cmd,
@@ -40,7 +42,8 @@ INTERNAL_ERROR = 3
 # never pays for them.
 _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot": plot_cmd,
              "live": live_cmd, "replay": replay_cmd, "bench": bench_cmd, "tune": tune_cmd,
-             "export": export_cmd, "examples": examples_cmd}
+             "export": export_cmd, "examples": examples_cmd, "lsp": lsp_cmd,
+             "plot-sets": plot_sets_cmd}
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:

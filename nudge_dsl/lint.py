@@ -296,9 +296,7 @@ def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
         space = _RuleSpace(rule.condition, features)
         fires = _can_fire(rule.condition, space)
         if fires is False:
-            out.append(Diagnostic("W202", f"{rule.kind} '{rule.label}' can never fire: its "
-                                  f"condition is 0 for every value of {', '.join(space.names)}",
-                                  rule.decl.span))
+            out.append(_never_fires(rule, space.names, _clash(rule.condition, features)))
         elif fires and rule.reflex is not None:
             peak = _peak_bound(rule.condition, space, agent.logic)
             if peak is not None and peak < agent.reflex_level - _TOLERANCE:
@@ -306,6 +304,54 @@ def _dead_rules(agent: Agent, features: dict[str, Feature]) -> list[Diagnostic]:
                                       f"condition is at most {peak:.2f}, below the reflex "
                                       f"level {agent.reflex_level:g}", rule.decl.span))
     return out
+
+
+def _clash(condition: ast.Condition, features: dict[str, Feature]) -> list[ast.Condition]:
+    """The fewest conjuncts of a dead condition that are still dead together: the tests
+    that clash. Each conjunct is dropped in turn when the rest stays provably dead."""
+    parts = list(condition.operands) if isinstance(condition, ast.And) else [condition]
+    if len(parts) == 1:
+        return parts
+
+    def dead(subset: list[ast.Condition]) -> bool:
+        sub = subset[0] if len(subset) == 1 else ast.And(tuple(subset), condition.span)
+        return _can_fire(sub, _RuleSpace(sub, features)) is False
+
+    kept = list(parts)
+    for part in parts:
+        rest = [p for p in kept if p is not part]
+        if rest and dead(rest):
+            kept = rest
+    return kept
+
+
+def _said(condition: ast.Condition) -> str:
+    """A condition as it could be written (hedges and `not` included)."""
+    if isinstance(condition, ast.Test):
+        words = [condition.feature.text, "is", *(["not"] if condition.negated else []),
+                 *(h.text for h in condition.hedges), condition.set.text]
+        return " ".join(words)
+    if isinstance(condition, ast.Not):
+        return f"not {_said(condition.operand)}"
+    joiner = " and " if isinstance(condition, ast.And) else " or "
+    return "(" + joiner.join(_said(c) for c in condition.operands) + ")"
+
+
+def _never_fires(rule, names: list[str], clash: list[ast.Condition]) -> Diagnostic:
+    """W202 at the first of the tests that clash, with the others as notes."""
+    from .diagnostics import Note
+
+    quoted = [f"'{_said(c)}'" for c in clash]
+    if len(clash) == 1:
+        why = f"{quoted[0]} is never true"
+    else:
+        why = ", ".join(quoted[:-1]) + f" and {quoted[-1]} are never true together"
+    notes = tuple(Note(f"'{_said(c)}' is here", c.span) for c in clash[1:])
+    return Diagnostic(
+        "W202", f"{rule.kind} '{rule.label}' can never fire: its condition is 0 for every value "
+        f"of {', '.join(names)}; {why}", clash[0].span,
+        help="remove one of them, or test another set" if len(clash) > 1 else
+        "test a set that can be true here", notes=notes)
 
 
 def _unused(program: Program) -> list[Diagnostic]:
