@@ -17,13 +17,20 @@ LOG is a CSV file with a header: t [s]; the force on the tool [N] as fx, fy, fz 
 fx, fz (path plane); the tool tip's position [m] as px, py, pz (world) or x, z (path plane);
 optionally its velocity as vx, vy, vz or vx, vz. A nudge run's trace.csv is one: replayed
 from its run folder, the start (shape, parameters, period, rules) is read from the run's
-events.jsonl. See docs/engine.md."""
+events.jsonl. LOG may also be a ROS 2 bag (SQLite or MCAP; the `bags` extra) with a
+WrenchStamped and a PoseStamped (or PointStamped) topic. See docs/engine.md."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = EPILOG
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
-    parser.add_argument("log", type=Path, help="the force/torque log (CSV)")
+    parser.add_argument("log", type=Path,
+                        help="the force/torque log: CSV, or a ROS 2 bag (folder, .mcap, .db3)")
+    parser.add_argument("--wrench-topic", default=None, metavar="TOPIC",
+                        help="a bag's WrenchStamped topic (default: the only one)")
+    parser.add_argument("--pose-topic", default=None, metavar="TOPIC",
+                        help="a bag's PoseStamped or PointStamped topic of the tool tip "
+                             "(default: the only one)")
     parser.add_argument("--start", default=None, metavar="SHAPE",
                         help="the family the robot was on (default: the run's, beside LOG)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
@@ -49,24 +56,27 @@ def run(args: argparse.Namespace) -> int:
 
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
+    from nudge.sim.bag_log import is_bag, read_bag
     from nudge.sim.log_replay import LogError, LogPlant, read_log, run_start
     from nudge.sim.replay import run_script
     from nudge.sim.script import Script, ScriptError, Start
 
     from .sim_cmd import _rule_error, conclude
 
-    if args.log.is_dir():
-        print(f"nudge replay: {args.log}: is a folder; give the log file (a run's trace.csv, "
-              "say)", file=sys.stderr)
+    bag = is_bag(args.log)
+    if args.log.is_dir() and not bag:
+        print(f"nudge replay: {args.log}: is a folder but not a ROS 2 bag (no metadata.yaml); "
+              "give the log file (a run's trace.csv, say)", file=sys.stderr)
         return 2
-    if not args.log.is_file():
+    if not args.log.exists():
         print(f"nudge replay: {args.log}: no such file", file=sys.stderr)
         return 2
     try:
         frame = PlaneFrame(tuple(args.origin or DEFAULT_FRAME.origin),
                            tuple(args.x_axis or DEFAULT_FRAME.x_axis),
                            tuple(args.z_axis or DEFAULT_FRAME.z_axis))
-        log = read_log(args.log, frame=frame)
+        log = read_bag(args.log, wrench_topic=args.wrench_topic, pose_topic=args.pose_topic,
+                       frame=frame) if bag else read_log(args.log, frame=frame)
         params = _params(args.param)
     except (LogError, ValueError) as error:
         print(f"nudge replay: {error}", file=sys.stderr)

@@ -29,6 +29,12 @@ def peer(module: str) -> ModuleType:
 
 
 @pytest.fixture(scope="session")
+def rosbags() -> tuple[ModuleType, ModuleType]:
+    """rosbags' bag writer and type system (the `bags` extra, for `nudge replay` of bags)."""
+    return peer("rosbags.rosbag2"), peer("rosbags.typesys")
+
+
+@pytest.fixture(scope="session")
 def rtb() -> ModuleType:
     """Peter Corke's Robotics Toolbox for Python (roboticstoolbox-python)."""
     return peer("roboticstoolbox")
