@@ -80,8 +80,11 @@ def test_grammar_generated_files_never_crash_the_checker(workdir):
         assert isinstance(entries, list), out_json
         codes = {e["code"] for e in entries}
         parsed += "E001" not in codes
-        clean += not any(c.startswith("E") for c in codes)
-        if not any(c.startswith("E") for c in codes):
+        # E126 (a feature nothing in the runtime provides) is what made-up names get; a file
+        # clean but for it still compiles and evaluates, which is what is checked here
+        errors = {c for c in codes if c.startswith("E") and c != "E126"}
+        clean += not errors
+        if not errors:
             evaluate_clean(target)
     # the generator is only useful if it gets past the parser, and sometimes past the checker
     assert parsed > COUNT * 0.6, parsed
