@@ -8,7 +8,6 @@ evaluated on the linter's grid and on many random points, for random conditions.
 from __future__ import annotations
 
 import importlib
-import json
 import tempfile
 from pathlib import Path
 
