@@ -218,7 +218,6 @@ class PhysicsAgent:
         self._pushed = True  # clear xfrc_applied on the first step
         self.diverged = 0  # non-finite steps undone (see `_undo_if_diverged`)
         self._good_q = d.qpos.copy()
-        self._bad_warnings = 0
         mujoco.mj_forward(m, d)
         self._read_tip()
 
@@ -256,19 +255,24 @@ class PhysicsAgent:
         if self.diverged:
             self.client.set(ARM_FAULTS, self.diverged)
 
-    def _undo_if_diverged(self) -> bool:
+    def _undo_if_diverged(self, clock: float) -> bool:
         """MuJoCo answers a non-finite or huge position, velocity or acceleration by
-        resetting the whole arm to q = 0 (a jump of most of a metre), and counts a warning.
-        This puts the arm back where it was before the step, at rest, and counts a fault for
-        the servo's protective stop. Three integers a step: no array is scanned."""
-        d, w = self.d, self.d.warning
-        warned = w[_BAD_QPOS].number + w[_BAD_QVEL].number + w[_BAD_QACC].number
-        if warned == self._bad_warnings:
-            return False
+        resetting the whole arm to q = 0 (a jump of most of a metre), its clock to 0, and
+        counting a warning. This puts the arm back where it was before the step, at rest,
+        and counts a fault for the servo's protective stop. The sign is a clock behind
+        `clock`, where the step should have left it: one float a check, nothing scanned
+        (in the first steps, where a reset clock looks like a normal one, the warnings)."""
+        d = self.d
+        if d.time > clock - 0.5 * self.period:
+            if clock > 2.5 * self.period:
+                return False
+            w = d.warning
+            if w[_BAD_QPOS].number + w[_BAD_QVEL].number + w[_BAD_QACC].number == 0:
+                return False
         mujoco.mj_resetData(self.m, d)  # (which also clears the warnings)
         d.qpos[:] = self._good_q
+        d.time = clock
         mujoco.mj_forward(self.m, d)
-        self._bad_warnings = w[_BAD_QPOS].number + w[_BAD_QVEL].number + w[_BAD_QACC].number
         self._pushed = True  # the reset cleared xfrc_applied: rewrite it next step
         self.diverged += 1
         return True
@@ -295,15 +299,16 @@ class PhysicsAgent:
             apply_tool_force(m, d, self._force, self.external[3:])
             self._pushed = pushed
         self._good_q[:] = d.qpos
+        clock = d.time + self.period
         mujoco.mj_step2(m, d)
-        diverged = self._undo_if_diverged()  # MuJoCo's acceleration check, in mj_step2
+        diverged = self._undo_if_diverged(clock)  # MuJoCo's acceleration check, in mj_step2
         wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         if self.noise:
             wrench += self.rng.normal(0.0, self.noise, 2)
         self.wrench = wrench
         self.steps += 1
         mujoco.mj_step1(m, d)  # positions and velocities of the new state
-        if not diverged and self._undo_if_diverged():  # its position and velocity checks
+        if not diverged and self._undo_if_diverged(clock):  # its position and velocity checks
             self.wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
         self._read_tip()
 
