@@ -37,7 +37,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import is_color_like
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import FancyArrowPatch
+from matplotlib.patches import FancyArrowPatch, Patch
 from matplotlib.transforms import blended_transform_factory
 
 from .runfolder import (
@@ -93,6 +93,7 @@ SHAPE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown"
                 "tab:olive", "tab:cyan")  # by the family's place in the run's family list
 PARAMETER_COLORS = ("tab:olive", "tab:cyan", "tab:pink", "tab:brown", "tab:gray")
 FORCE_COLOR = "tab:red"
+STOP_COLOR = "0.35"  # protective stops: hatched in grey, over any phase colour
 X_COLOR, Z_COLOR = "black", "0.45"
 
 
@@ -165,6 +166,10 @@ def _draw_strip(ax, run: Run, colors: dict[str, str]) -> None:
     ax.patch.set_visible(False)
     for phase in run.phases:
         axf.axvspan(phase.t0, phase.t1, color=colors[phase.shape], alpha=0.08, lw=0)
+    stops = _protective_stops(run, float(t[-1]) if len(t) else 0.0)
+    for t0, t1 in stops:  # hatched: the arm was off its path, the reference waiting
+        axf.axvspan(t0, t1, facecolor="none", edgecolor=STOP_COLOR, hatch="//", lw=0,
+                    alpha=0.6)
     force = np.hypot(tr["fx"], tr["fz"])
     if len(t) > MAX_POINTS:  # keep every blip: the envelope of each bucket
         step = len(t) // MAX_POINTS + 1
@@ -209,7 +214,24 @@ def _draw_strip(ax, run: Run, colors: dict[str, str]) -> None:
     ax.set_xlim(*_time_limits(t))
     ax.legend(loc="upper left", bbox_to_anchor=(1.07, 1.0), borderaxespad=0, fontsize=9,
               handles=ax.get_legend_handles_labels()[0] + [
-                  Line2D([], [], color=FORCE_COLOR, lw=6, alpha=0.35, label="|F| (right axis)")])
+                  Line2D([], [], color=FORCE_COLOR, lw=6, alpha=0.35, label="|F| (right axis)")]
+              + ([Patch(facecolor="none", edgecolor=STOP_COLOR, hatch="//", alpha=0.6,
+                        label="protective stop")] if stops else []))
+
+
+def _protective_stops(run: Run, t_end: float) -> list[tuple[float, float]]:
+    """(from, to) of each protective stop: from the first `protective_stop` to its `resume`
+    (the run's end if it never resumed)."""
+    spans, since = [], None
+    for event in run.events:
+        if event["kind"] == "protective_stop" and since is None:
+            since = float(event["t"])
+        elif event["kind"] == "resume" and since is not None:
+            spans.append((since, float(event["t"])))
+            since = None
+    if since is not None:
+        spans.append((since, t_end))
+    return spans
 
 
 def _draw_params(ax, run: Run, colors: dict[str, str]) -> None:

@@ -237,3 +237,22 @@ def test_a_blind_sensor_is_never_taken_for_a_release():
     assert resume["t"] > 6.0  # only after the push has really ended
     blind = (t > 2.1) & (t < 5.0)
     assert np.ptp(tip[blind], axis=0).max() < 0.005  # held, not driven back
+
+
+def test_the_figure_marks_the_protective_stop(tmp_path):
+    """The run's figure hatches the time the arm was stopped, and says so in its legend."""
+    from nudge.cli import main
+    from nudge.sim.plots import build_figure
+    from nudge.sim.runfolder import load_run
+
+    script = tmp_path / "knock.yaml"
+    script.write_text("start: {shape: rectangle, width: 0.30, height: 0.20}\nperiod: 8\n"
+                      "duration: 3\nimpulses:\n"
+                      "  - {at: 1, force: [1000, 0], duration: 0.005, profile: square}\n")
+    assert main(["sim", str(script), "--out", str(tmp_path / "run"), "--no-plot"]) == 0
+    figure = build_figure(load_run(tmp_path / "run"))
+    legends = [text.get_text() for ax in figure.axes if ax.get_legend() is not None
+               for text in ax.get_legend().get_texts()]
+    assert "protective stop" in legends
+    hatched = [p for ax in figure.axes for p in ax.patches if p.get_hatch() == "//"]
+    assert len(hatched) == 1
