@@ -224,21 +224,25 @@ def empty(folder: Path) -> Path:
 
 
 def many_features(count: int) -> Callable[[Path], Path]:
-    """The shipped rules plus an agent whose one rule reads `count` features of its own."""
+    """The shipped rules plus an agent whose one rule reads `count` of the shipped features
+    (each one that has a set), every one a feature the runtime provides."""
 
     def make(folder: Path) -> Path:
+        from nudge.dsl import load_program
+
         for shipped in rules_dir().glob("*.nudge"):
             (folder / shipped.name).write_text(shipped.read_text())
-        features = "".join(
-            f'feature wide_{k} "a feature of the wide rule" in [0, 1] {{\n'
-            f"    low  = triangle(0, 0, 0.6)\n    high = triangle(0.4, 1, 1)\n}}\n\n"
-            for k in range(count))
-        tests = " and ".join(f"wide_{k} is low" for k in range(count))
+        program = load_program([rules_dir()], roots=[rules_dir()])
+        homes = {Path(f.decl.span.path).name for f in program.features.values()}
+        tests = [f"{name} is {next(iter(feature.values if feature.categorical else feature.sets))}"
+                 for name, feature in program.features.items()
+                 if feature.categorical or feature.sets][:count]
         (folder / "wide.nudge").write_text(
-            f'use "features.nudge"\n\n{features}shape agent wide "reads {count} features" {{\n'
+            "".join(f'use "{home}"\n' for home in sorted(homes))
+            + f'\nshape agent wide "reads {len(tests)} features" {{\n'
             "    votes_for: rectangle\n    half_life: 30 s\n    threshold: 0.25\n"
-            f"    floor: 0.45\n    otherwise: ignore\n\n    rule all: when {tests}\n"
-            "        then excite 0.35\n}\n")
+            "    floor: 0.45\n    otherwise: ignore\n\n    rule all: when "
+            + "\n        and ".join(tests) + "\n        then excite 0.35\n}\n")
         return folder
 
     return make
@@ -405,7 +409,8 @@ def main() -> int:
                             ("a 10 MB file", huge), ('use "/etc/passwd"', reads_passwd),
                             ("an empty folder", empty), ("a rule reading 20 features",
                                                          many_features(20)),
-                            ("a rule reading 30 features", many_features(30))]:
+                            ("a rule reading every shipped feature (29)",
+                             many_features(30))]:
             report.add("rules", label, lambda mk=make, lb=label: rule_case(tmp, lb, mk))
         print("interrupted runs")
         for how in ("SIGINT", "SIGTERM", "SIGKILL"):
