@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from nudge.dsl import NudgeError, load_program
     from nudge.dsl.checker import suggest
     from nudge.dsl.fll import ExportError, export_agent
+    from nudge.rule_folders import print_diagnostics
     from nudge.rules import rules_dir
 
     if not args.rules.exists():
@@ -38,8 +39,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         program = load_program([args.rules], roots=[rules_dir()])
     except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        print_diagnostics(error)
         return 1
     names = list(program.agents)
     if not names:

@@ -293,6 +293,7 @@ class KeyNudges:
 
 def run(args: argparse.Namespace) -> int:
     from nudge.dsl import NudgeError
+    from nudge.rule_folders import print_diagnostics
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.sim.script import ScriptError
 
@@ -319,8 +320,7 @@ def run(args: argparse.Namespace) -> int:
         session = build(script, base=base, seed=seed, rules=args.rules, noise=noise,
                         out=args.out)
     except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        print_diagnostics(error)
         return 1
     except RuleRuntimeError as error:
         print(f"nudge live: {error.render()}", file=sys.stderr)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from nudge.arguments import seed
 from nudge.dsl import NudgeError
+from nudge.rule_folders import print_diagnostics
 from nudge.run_folders import Signals, refused
 
 HELP = "run the network over a recorded force/torque log and record what it decided"
@@ -118,8 +119,7 @@ def run(args: argparse.Namespace) -> int:
                                 plant=lambda network, operator, s, seed: LogPlant(
                                     network.board, log))
     except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        print_diagnostics(error)
         return 1
     except ScriptError as error:
         print(f"nudge replay: {error}", file=sys.stderr)

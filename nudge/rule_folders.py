@@ -7,6 +7,12 @@ import sys
 from pathlib import Path
 
 
+def print_diagnostics(error) -> None:
+    """A rule-file error (`NudgeError`) on stderr, each diagnostic as `nudge check` shows it."""
+    for diagnostic in error.diagnostics:
+        print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+
+
 class Refused(Exception):
     """A problem already printed; `code` is the exit code."""
 
@@ -45,8 +51,7 @@ def setup_and_gestures(command: str, rules: Path | None, **setup):
         made = perception.make_setup(rules, **setup)
         return made, perception.gestures_of(made)
     except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        print_diagnostics(error)
         raise Refused(1) from None
     except (GestureError, ValueError) as error:
         print(f"nudge {command}: {error}", file=sys.stderr)

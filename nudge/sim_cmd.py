@@ -9,6 +9,7 @@ from pathlib import Path
 from nudge.arguments import seed
 from nudge.dsl import NudgeError
 from nudge.progress import Progress
+from nudge.rule_folders import print_diagnostics
 from nudge.run_folders import Signals, refused, write
 
 HELP = "replay an impulse script on a simulated robot and record the run"
@@ -58,8 +59,7 @@ def run(args: argparse.Namespace) -> int:
                                 seed=args.seed, rules=args.rules, out=args.out,
                                 progress=progress if progress.enabled else None)
     except NudgeError as error:
-        for diagnostic in error.diagnostics:
-            print(diagnostic.render(error.sources.get(diagnostic.span.path)), file=sys.stderr)
+        print_diagnostics(error)
         return 1
     except ScriptError as error:
         print(f"nudge sim: {args.script}: {error}", file=sys.stderr)
