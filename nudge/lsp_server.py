@@ -36,7 +36,13 @@ def _range(span: Span) -> types.Range:
 
 
 class NudgeServer(LanguageServer):
-    """Keeps nothing between requests but the open documents (pygls's workspace)."""
+    """Keeps the open documents (pygls's workspace) and, per document, the index of the last
+    text that parsed: while a line is being typed the file does not parse, and completion,
+    hover and the outline then answer from that index rather than from nothing."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.last_good: dict[str, symbols.Index] = {}
 
     def path(self, uri: str) -> Path:
         return Path(to_fs_path(uri) or uri).absolute()
@@ -52,7 +58,11 @@ class NudgeServer(LanguageServer):
                                 (self.workspace.folders or {}).values()]
 
     def index(self, uri: str) -> symbols.Index:
-        return symbols.build([self.path(uri)], roots=self.roots(), overlay=self.overlay())
+        path = self.path(uri)
+        index = symbols.build([path], roots=self.roots(), overlay=self.overlay())
+        if index.file(path) is not None:
+            self.last_good[uri] = index
+        return self.last_good.get(uri, index)
 
     def publish(self, uri: str) -> None:
         from nudge.runtime.features import rule_inputs
@@ -134,8 +144,12 @@ def make_server() -> NudgeServer:
 
 
 def _at(ls: NudgeServer, uri: str, position: types.Position):
-    return symbols.symbol_at(ls.index(uri), ls.path(uri), position.line + 1,
-                             position.character + 1)
+    """The symbol under the cursor; None for a document the server cannot read."""
+    try:
+        index = ls.index(uri)
+    except OSError:
+        return None
+    return symbols.symbol_at(index, ls.path(uri), position.line + 1, position.character + 1)
 
 
 def _document_symbol(symbol: symbols.Symbol) -> types.DocumentSymbol:

@@ -88,14 +88,17 @@ class Context:
         return max(found)[1], len(found) == 1
 
     def si(self, quantity: ast.Quantity, dimension: Dimension, what: str, *,
-           unit: str | None = None, notes: tuple[Note, ...] = ()) -> float | None:
+           unit: str | None = None, notes: tuple[Note, ...] = (),
+           certain: bool | None = None) -> float | None:
         """The SI value of a quantity that must have `dimension`, else a diagnostic.
-        `unit`: the unit this place is written in (a feature's, a parameter's), for the fix."""
+        `unit`: the unit this place is written in (a feature's, a parameter's), for the fix;
+        `certain`: whether adding that unit is sure to mean what was meant (default: when
+        `unit` is given)."""
         written_unit = parse_unit(quantity.unit)
         if written_unit.dimension != dimension:
             if quantity.unit is None and self.loaded.unit_was_unknown(quantity.span):
                 return None  # an unknown unit, reported where it is written
-            self._mismatch(quantity, dimension, what, unit, notes)
+            self._mismatch(quantity, dimension, what, unit, notes, certain)
             return None
         unit = written_unit
         if quantity.tune is not None and quantity.number not in self.untunable:
@@ -103,12 +106,13 @@ class Context:
         return quantity.value * unit.scale
 
     def _mismatch(self, quantity: ast.Quantity, dimension: Dimension, what: str,
-                  unit: str | None, notes: tuple[Note, ...]) -> None:
+                  unit: str | None, notes: tuple[Note, ...],
+                  certain: bool | None = None) -> None:
         """E106 with the unit to write: the place's own, else the one the file uses."""
         written = f"{_fmt(quantity.value)} {quantity.unit}" if quantity.unit else _fmt(
             quantity.value)
         have = parse_unit(quantity.unit).dimension
-        certain = unit is not None
+        certain = unit is not None if certain is None else certain
         if unit is None:
             unit, certain = self.file_unit(quantity.span.path, dimension)
         unit = unit or example_unit(dimension)
@@ -399,7 +403,14 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
     lo, hi = domain
     where = _range(lo, hi, unit)
     notes = (Note(f"the domain of '{feature}' is {where}", fdecl.name.span),) if fdecl else ()
-    values = [ctx.si(arg, dimension, what, unit=unit, notes=notes) for arg in decl.args]
+    # A bare number takes the unit the set's other values are written in; the domain's unit
+    # is certain only when they all use it too (`left_shoulder(5, 10 cm)` in [0 m, 1 m] means
+    # 5 cm, not 5 m).
+    written = {arg.unit for arg in decl.args if arg.unit is not None}
+    set_unit = next(iter(written)) if len(written) == 1 else unit
+    certain = not written or written == {unit}
+    values = [ctx.si(arg, dimension, what, unit=set_unit, notes=notes, certain=certain)
+              for arg in decl.args]
     if any(v is None for v in values):
         return None
     if period is None:  # before the order: `10 rad` for `10 deg` is out of order too

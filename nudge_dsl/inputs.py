@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
+from pathlib import Path
 
 from . import ast
-from .diagnostics import Note
+from .diagnostics import Note, NudgeError
+from .parser import parse_text
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,18 +27,34 @@ class Provided:
 
 
 def provided_by_files(ctx) -> tuple[list[str], list[str]]:
-    """(computed features, sensor outputs) of the checked files."""
+    """(computed features, sensor outputs) of the checked files, and the sensor outputs of
+    the other rule files beside them: a file checked alone (`nudge check rules/width.nudge`)
+    runs in its folder, whose sensor agents (`confusion`) publish what it reads."""
     computed = [d.name.text for f in ctx.loaded.files for d in f.of_type(ast.FeatureDecl)
                 if d.definition is not None]
-    published = []
-    for rule_file in ctx.loaded.files:
-        for agent in rule_file.of_type(ast.AgentDecl):
-            if agent.kind != "sensor":
+    published = [name for rule_file in ctx.loaded.files for name in _sensor_outputs(rule_file)]
+    loaded = {Path(f.path).resolve() for f in ctx.loaded.files}
+    for folder in {Path(f.path).resolve().parent for f in ctx.loaded.files}:
+        for sibling in sorted(folder.glob("*.nudge")):
+            if sibling.resolve() in loaded or not sibling.is_file():
                 continue
-            given = [s.value for s in agent.settings if s.key.text == "publishes"
-                     and isinstance(s.value, ast.Name)]
-            published.append(given[0].text if given else agent.name.text)
+            try:
+                rule_file = parse_text(sibling.read_text(encoding="utf-8"), sibling)
+            except (NudgeError, OSError, UnicodeDecodeError):
+                continue  # a broken sibling is its own check's business
+            published.extend(_sensor_outputs(rule_file))
     return computed, published
+
+
+def _sensor_outputs(rule_file: ast.RuleFile) -> list[str]:
+    names = []
+    for agent in rule_file.of_type(ast.AgentDecl):
+        if agent.kind != "sensor":
+            continue
+        given = [s.value for s in agent.settings if s.key.text == "publishes"
+                 and isinstance(s.value, ast.Name)]
+        names.append(given[0].text if given else agent.name.text)
+    return names
 
 
 def check_inputs(ctx, provided: Provided) -> None:

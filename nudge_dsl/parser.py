@@ -20,7 +20,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import ast
 from .diagnostics import Diagnostic, Edit, Fix, Note, RuleSyntaxError, point_span
-from .units import UNIT_SYMBOLS, suggest_unit
+from .units import UNIT_SYMBOLS, suggest_unit, unit_suggestion_is_certain
 
 # How each terminal of the grammar is said to a person.
 _WORDS: dict[str, str] = {
@@ -179,7 +179,8 @@ def _unknown_unit(text: str, path: Path, line: int, column: int, word: str) -> D
             return Diagnostic(
                 "E106", f"unknown unit '{word}'; did you mean '{meant}'?", span,
                 help=f"write '{number} {meant}'", notes=(Note(f"known units: {known}"),),
-                fix=Fix(f"replace '{word}' with '{meant}'", (Edit(span, meant),)))
+                fix=Fix(f"replace '{word}' with '{meant}'", (Edit(span, meant),),
+                        safe=unit_suggestion_is_certain(word)))
     return None
 
 

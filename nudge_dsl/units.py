@@ -139,10 +139,30 @@ _ALIASES: dict[str, str] = {
 }
 
 
+def unit_suggestion_is_certain(word: str) -> bool:
+    """Whether `suggest_unit(word)` is sure (a known alias, or the one unit spelled so in
+    another case) rather than a near spelling, which may be of another dimension (`cms` is
+    close to `ms`, a time)."""
+    return word in _ALIASES or word.lower() in _ALIASES or _plural(word) is not None or \
+        len([s for s in _BASE if s.lower() == word.lower()]) == 1
+
+
+def _plural(word: str) -> str | None:
+    """The unit a plural spelling names (`cms`, `degs`, `secs`), if it is one."""
+    if len(word) > 2 and word.endswith("s"):
+        single = word[:-1]
+        if single in _BASE:
+            return single
+        return _ALIASES.get(single)
+    return None
+
+
 def suggest_unit(word: str) -> str | None:
     """The one unit a mistyped unit most likely means (`sec` is `s`), or None."""
     if word in _ALIASES:
         return _ALIASES[word]
+    if _plural(word) is not None:
+        return _plural(word)
     by_case = [s for s in _BASE if s.lower() == word.lower()]
     if len(by_case) == 1:
         return by_case[0]

@@ -55,3 +55,49 @@ def test_fix_applies_only_certain_fixes_and_then_reports_what_is_left(tmp_path, 
     assert "threshold: 25" in (tmp_path / "threshold_and_amount.nudge").read_text()
     assert re.search(r"E109 threshold must lie inside \(0, 1\), got 25", out)
     assert "E106" not in out and "E101" not in out
+
+
+MIXED = """feature d "a distance" in [0 m, 1 m] {
+    close = left_shoulder(5, 10 cm)
+    far = right_shoulder(50 cm, 60 cm)
+}
+feature a "an angle" in [-180 deg, 180 deg] circular {
+    x = triangle(-1, 0 rad, 1 rad)
+    y = triangle(-30, 0 deg, 30 deg)
+}
+"""
+
+
+def test_a_bare_number_gets_a_certain_unit_only_when_its_set_agrees(tmp_path, capsys):
+    """`left_shoulder(5, 10 cm)` in a metre domain means 5 cm: adding the domain's `m` would
+    change the rule, so --fix leaves it (with the set's own unit as the help); where the set
+    writes the domain's unit, the fix is certain and applied."""
+    path = tmp_path / "mixed.nudge"
+    path.write_text(MIXED)
+    assert main(["check", "--fix", str(path)]) == 1  # the uncertain ones remain errors
+    fixed = path.read_text()
+    assert "triangle(-30 deg, 0 deg, 30 deg)" in fixed
+    assert "left_shoulder(5, 10 cm)" in fixed and "triangle(-1, 0 rad, 1 rad)" in fixed
+    err = capsys.readouterr().out
+    assert "write '5 cm'" in err and "write '-1 rad'" in err
+
+
+def test_a_unit_typo_is_fixed_only_when_the_meaning_is_sure(tmp_path, capsys):
+    folder = tmp_path / "rules"
+    shutil.copytree(Path(__file__).resolve().parents[2] / "rules", folder)
+    width = folder / "width.nudge"
+    text = width.read_text()
+    width.write_text(text.replace("step: 3 cm", "step: 3 cms")
+                     .replace("half_life: 20 s", "half_life: 20 sekonds"))
+    main(["check", "--fix", str(folder)])
+    after = width.read_text()
+    assert "step: 3 cm\n" in after  # a plural: sure
+    assert "half_life: 20 sekonds" in after  # a near spelling (of what?): only a help line
+
+
+def test_a_shipped_file_checked_alone_sees_its_folders_sensor_agents(capsys):
+    """width.nudge reads `confusion`, which confusion.nudge beside it publishes: checking
+    the one file must not call that feature unprovided (E126)."""
+    rules = Path(__file__).resolve().parents[2] / "rules"
+    for name in ("width.nudge", "height.nudge"):
+        assert main(["check", str(rules / name)]) == 0, capsys.readouterr().out

@@ -186,3 +186,24 @@ def test_completion_and_outline(client, folder):
                              {"textDocument": {"uri": path.as_uri()}})
     assert [s["name"] for s in outline] == ["a", "a"]  # the family, then the agent
     assert [r["name"] for r in outline[1]["children"]] == ["push", "pull"]
+
+
+def test_completion_while_a_line_is_half_typed(client, folder):
+    """Mid-line the file does not parse: completion still offers the features and their
+    sets, from the last text that did, and the outline stays."""
+    path = folder / "agent.nudge"
+    good = AGENT.replace("15 sec", "15 s").replace("nerr", "near")
+    _open(client, path, good)
+    client.request("textDocument/documentSymbol", {"textDocument": {"uri": path.as_uri()}})
+    typing = good.replace("    rule pull:", "    rule new: when \n    rule pull:")
+    client.notify("textDocument/didChange", {
+        "textDocument": {"uri": path.as_uri(), "version": 2},
+        "contentChanges": [{"text": typing}]})
+    client.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics")
+    after_when = _position(typing, "rule new: when ", len("rule new: when "))
+    labels = {item["label"] for item in client.request("textDocument/completion", {
+        "textDocument": {"uri": path.as_uri()}, "position": after_when})["items"]}
+    assert {"radial_angle", "corner_distance"} <= labels
+    outline = client.request("textDocument/documentSymbol",
+                             {"textDocument": {"uri": path.as_uri()}})
+    assert outline and [s["name"] for s in outline] == ["a", "a"]
