@@ -19,8 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run", type=Path, help="a run folder written by `nudge sim --out`")
     parser.add_argument("--rules", type=Path, default=None,
                         help="rule files, for feature units (default: the run's, else shipped)")
-    parser.add_argument("--impulse", type=int, action="append", default=None,
-                        help="only this impulse (repeatable)")
+    parser.add_argument("--impulse", action="append", default=None, metavar="N|LABEL",
+                        help="only this impulse: its number in detection order, or the "
+                             "script's name for it (f2, or its label:) (repeatable)")
     parser.add_argument("--agent", action="append", default=None, metavar="NAME",
                         help="only this agent's evaluations and decisions (repeatable)")
 
@@ -49,8 +50,23 @@ def run(args: argparse.Namespace) -> int:
                 print(f"nudge explain: no agent '{name}' in this run{suggest(name, known)}; "
                       f"its agents: {', '.join(known)}", file=sys.stderr)
                 return 2
+    only = None
+    if args.impulse:
+        impulses = [e for e in events if e.get("kind") == "impulse"]
+        names = {_label(e): e["index"] for e in impulses if _label(e)}
+        only = []
+        for asked in args.impulse:
+            if asked.isdigit():
+                only.append(int(asked))
+            elif asked in names:
+                only.append(names[asked])
+            else:
+                known = [str(e["index"]) for e in impulses] + sorted(names)
+                print(f"nudge explain: no impulse '{asked}' in this run; give a number or a "
+                      f"name: {', '.join(known) or 'none detected'}", file=sys.stderr)
+                return 2
     units = _units(args.rules, events)
-    print("\n".join(explain(events, units, only=args.impulse, agents=args.agent)))
+    print("\n".join(explain(events, units, only=only, agents=args.agent)))
     return 0
 
 
@@ -82,10 +98,15 @@ def _value(name: str, value, units) -> str:
     return str(value)
 
 
+def _label(event: dict) -> str | None:
+    """The script's name for a detected impulse: its `label:`, else f and its number."""
+    return event.get("label") or (f"f{event['script_impulse']}"
+                                  if event.get("script_impulse") else None)
+
+
 def _name(event: dict) -> str:
     """`impulse 2 (f2)`: its place in detection order, and the script's name for it."""
-    label = event.get("label") or (f"f{event['script_impulse']}"
-                                   if event.get("script_impulse") else None)
+    label = _label(event)
     return f"impulse {event['index']}" + (f" ({label})" if label else "")
 
 

@@ -134,6 +134,12 @@ def test_script_labels_reach_the_events_explain_and_the_figure(labelled_run: Pat
     assert set(evaluations) == {"width"}
     assert main(["explain", str(labelled_run), "--agent", "widht"]) == 2
     assert "did you mean 'width'" in capsys.readouterr().err
+    assert main(["explain", str(labelled_run), "--impulse", "third"]) == 0
+    chosen = [line for line in capsys.readouterr().out.splitlines()
+              if line.startswith("impulse ")]
+    assert chosen and all(line.startswith("impulse 3 (third):") for line in chosen)
+    assert main(["explain", str(labelled_run), "--impulse", "fourth"]) == 2
+    assert "give a number or a name: 1, 2, 3, first, second, third" in capsys.readouterr().err
     figure = build_figure(run)
     gids = sorted(p.get_gid() for ax in figure.axes for p in ax.patches
                   if (p.get_gid() or "").startswith("impulse:"))
