@@ -48,4 +48,11 @@ def run(args: argparse.Namespace) -> int:
         return 2
     for path in written:
         print(path)
+    if not written:  # say so: an empty folder and exit 0 would look like a success
+        declared = ", ".join(sorted(f.name for f in features)) or "none"
+        print(f"nudge plot-sets: no fuzzy sets to draw in {', '.join(map(str, args.paths))} "
+              f"(features declared there: {declared}; a feature without sets, or with "
+              "categorical values, has nothing to plot; its sets may be in features.nudge)",
+              file=sys.stderr)
+        return 1
     return 0

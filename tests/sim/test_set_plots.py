@@ -40,3 +40,10 @@ def test_a_file_with_errors_is_refused_with_its_diagnostics(tmp_path, capsys):
     bad.write_text("feature f in [0, 1] {\n    low = left_shoulder(0.4, 0.2)\n}\n")
     assert main(["plot-sets", str(bad), "--out", str(tmp_path / "out")]) == 1
     assert "E104" in capsys.readouterr().err
+
+
+def test_a_file_with_no_sets_to_draw_says_so(tmp_path, capsys):
+    assert main(["plot-sets", str(rules_dir() / "width.nudge"), "--out",
+                 str(tmp_path / "out")]) == 1
+    assert "no fuzzy sets to draw" in capsys.readouterr().err
+    assert not list((tmp_path / "out").glob("*.png")) if (tmp_path / "out").exists() else True
