@@ -10,11 +10,13 @@ so it is an error. This layer knows nothing of robots: the runtime's list comes 
 from __future__ import annotations
 
 import difflib
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 from . import ast
 from .diagnostics import Note, NudgeError
+from .loader import MAX_BYTES
 from .parser import parse_text
 
 
@@ -36,12 +38,14 @@ def provided_by_files(ctx) -> tuple[list[str], list[str]]:
     loaded = {Path(f.path).resolve() for f in ctx.loaded.files}
     for folder in {Path(f.path).resolve().parent for f in ctx.loaded.files}:
         for sibling in sorted(folder.glob("*.nudge")):
-            if sibling.resolve() in loaded or not sibling.is_file():
-                continue
-            try:
+            try:  # only what the loader would read: regular files of a sane size
+                info = sibling.stat()
+                if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_BYTES \
+                        or sibling.resolve() in loaded:
+                    continue
                 rule_file = parse_text(sibling.read_text(encoding="utf-8"), sibling)
-            except (NudgeError, OSError, UnicodeDecodeError):
-                continue  # a broken sibling is its own check's business
+            except (NudgeError, OSError, RuntimeError, UnicodeDecodeError, RecursionError):
+                continue  # a broken sibling (a symlink loop, say) is its own check's business
             published.extend(_sensor_outputs(rule_file))
     return computed, published
 
