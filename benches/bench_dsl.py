@@ -4,7 +4,8 @@ Figures are printed as times and as ratios against baselines measured in the sam
 the machines are shared and noisy:
 - one impulse: against a hand-written plain-Python function of one rule (a shoulder, a
   triangle on a circular angle and a minimum), the least any interpreter could do per rule;
-- batch: against the same rule written directly in numpy over the same 100,000 impulses.
+- batch: against the same rule written directly in numpy over the same 100,000 impulses,
+  and against the network evaluated agent by agent (each its own function, unchunked).
 
 Run:  python benches/bench_dsl.py  [--repeat 7]
 """
@@ -104,6 +105,14 @@ def main() -> None:
           f"network / baseline = {t_batch / t_base_batch:.1f} "
           f"(per rule: {t_batch / rules / t_base_batch:.2f})")
     print(f"batch speed-up over one-at-a-time: {t_one * args.batch / t_batch:.0f}x")
+
+    def agent_by_agent(b):  # the network as separate programs: each agent its own function
+        return {name: agent.evaluate(b) for name, agent in network.agents.items()}
+
+    t_separate = best_of(args.repeat, agent_by_agent, batch)
+    print(f"  the same batch agent by agent (no shared memberships, unchunked): "
+          f"{t_separate * 1e3:.1f} ms; one program / agent by agent = "
+          f"{t_batch / t_separate:.2f}")
 
 
 if __name__ == "__main__":

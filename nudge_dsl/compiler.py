@@ -81,15 +81,45 @@ class CompiledAgent:
 
 
 class CompiledNetwork:
-    """Every agent of a program, compiled once."""
+    """Every agent of a program, compiled once: each on its own (what the runtime's agent
+    shells call, an impulse at a time), and all of them as one batch function."""
+
+    CHUNK = 16_384  # impulses a batch is evaluated in at a time: temporaries stay this long
 
     def __init__(self, program: Program):
         self.program = program
         self.agents = {name: CompiledAgent(agent, program.features)
                        for name, agent in program.agents.items()}
+        self._network = None  # the one batch function, made at the first batch
 
-    def evaluate(self, batch: Mapping[str, object]) -> dict[str, Evaluation]:
-        return {name: agent.evaluate(batch) for name, agent in self.agents.items()}
+    def _batch_function(self):
+        if self._network is None:
+            agents = [self.program.agents[name] for name in self.agents]
+            reads = dict.fromkeys(r for a in agents for r in a.reads)
+            self._features = {name: self.program.features[name] for name in reads}
+            source = _emit_network(agents, self.program.features, "_evaluate_network")
+            namespace: dict = {"_np": np, "_exp": math.exp}
+            exec(compile(source, "<nudge network>", "exec"), namespace)  # noqa: S102
+            self._network = namespace["_evaluate_network"]
+        return self._network
+
+    def evaluate(self, batch: Mapping[str, object], *,
+                 chunk: int | None = None) -> dict[str, Evaluation]:
+        """Every agent on a batch of N impulses, in one function over chunks of `chunk`
+        impulses (default CHUNK), so that the intermediate arrays never grow with N."""
+        function = self._batch_function()
+        arrays, n = _prepare(batch, self._features)
+        step = chunk or self.CHUNK
+        parts = [function({k: v[i:i + step] for k, v in arrays.items()}, min(step, n - i))
+                 for i in range(0, n, step)] or [function(arrays, 0)]
+        out = {}
+        for k, (name, agent) in enumerate(self.agents.items()):
+            pieces = [part[k] for part in parts]
+            activations, delta, dampen, level, changes = (
+                np.concatenate([p[j] for p in pieces]) if pieces[0][j] is not None else None
+                for j in range(5))
+            out[name] = Evaluation(agent.labels, activations, delta, dampen, level, changes)
+        return out
 
     def evaluate_one(self, features: Mapping[str, object]) -> dict[str, OneEvaluation]:
         return {name: agent.evaluate_one(features) for name, agent in self.agents.items()}
@@ -137,9 +167,25 @@ def _prepare(batch: Mapping[str, object], features: dict[str, Feature]):
 
 
 def _emit(agent: Agent, features: dict[str, Feature], dialect: str, name: str) -> str:
-    """The body shared by both dialects: rules, then confidence change, level and reflexes."""
+    """One agent's function in either dialect."""
     em = Emitter(dialect, features)
-    scalar = dialect == SCALAR
+    header = f"def {name}(f):" if dialect == SCALAR else f"def {name}(f, n):"
+    return em.source(header, _emit_agent(agent, em))
+
+
+def _emit_network(agents: list[Agent], features: dict[str, Feature], name: str) -> str:
+    """Every agent's batch evaluation in one numpy function, with one emitter: a membership
+    that several agents read (`radial_angle is inward`) is computed once for all of them.
+    Each agent's statements are the same as in its own function, so the results are too."""
+    em = Emitter(NUMPY, features)
+    results = [_emit_agent(agent, em) for agent in agents]
+    return em.source(f"def {name}(f, n):", "(" + "".join(f"({r}), " for r in results) + ")")
+
+
+def _emit_agent(agent: Agent, em: Emitter) -> str:
+    """The body shared by both dialects: rules, then confidence change, level and reflexes;
+    returns the expression of the agent's results."""
+    scalar = em.dialect == SCALAR
     acts = []
     for rule in agent.rules:
         value = em.condition(rule.condition, agent.logic)
@@ -200,5 +246,4 @@ def _emit(agent: Agent, features: dict[str, Feature], dialect: str, name: str) -
     else:
         change_tuple = (f"_np.stack([{', '.join(changes)}], axis=1)" if changes
                         else "_np.zeros((n, 0))")
-    header = f"def {name}(f):" if scalar else f"def {name}(f, n):"
-    return em.source(header, f"{activations}, {delta}, {dampen}, {level}, {change_tuple}")
+    return f"{activations}, {delta}, {dampen}, {level}, {change_tuple}"

@@ -199,3 +199,38 @@ def test_a_files_logic_holds_for_agents_declared_before_it(tmp_path):
     net = compile_program(load_program([path]))
     assert net.agents["s"].evaluate_one({"x": 0.5, "push": 13.0}).activations == (
         pytest.approx(0.4),)
+
+
+def test_the_network_in_one_batch_function_equals_each_agent_on_its_own():
+    """CompiledNetwork.evaluate shares memberships across agents and goes in chunks; every
+    agent's activations, change, dampening, level and reflexes must be the same floats as
+    its own function gives, whatever the chunk (uneven ones included)."""
+    import numpy as np
+
+    from nudge.dsl import compile_program, load_program
+    from nudge.rules import rules_dir
+
+    program = load_program([rules_dir()])
+    network = compile_program(program)
+    rng = np.random.default_rng(4)
+    n = 5_003
+    batch = {}
+    for name, feature in program.features.items():
+        if feature.categorical:
+            batch[name] = np.array(list(feature.values) + [""])[
+                rng.integers(0, len(feature.values) + 1, n)]
+        else:
+            values = rng.uniform(*feature.domain, n)
+            values[::17] = np.nan  # disconnected now and then
+            batch[name] = values
+    for chunk in (None, 1_000, 4_999, 10_000):
+        together = network.evaluate(batch, chunk=chunk)
+        assert set(together) == set(network.agents)
+        for name, agent in network.agents.items():
+            alone, mine = agent.evaluate(batch), together[name]
+            for field in ("activations", "delta", "dampen", "level", "changes"):
+                a, b = getattr(alone, field), getattr(mine, field)
+                assert (a is None) == (b is None), (name, field)
+                if a is not None:
+                    assert a.shape == b.shape and np.array_equal(a, b, equal_nan=True), (
+                        name, field, chunk)
