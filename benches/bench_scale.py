@@ -1,0 +1,101 @@
+"""How the network scales with its number of agents: load and compile, one impulse, a batch.
+
+Networks of N agents are made from the shipped rules: the shipped agents, then copies of
+the shipped shape and parameter agents under new names (`rectangle_17`, voting for the
+same family), five rules each on average, as a large deployment of similar agents would be.
+For each N the bench times, best of `--repeat`:
+
+- load and compile: `load_program` (parse and check every file) and `compile_program`;
+- one impulse: every agent's `evaluate_one` on one impulse's features (what the agents'
+  shells do between them when an impulse is posted);
+- a batch: `CompiledNetwork.evaluate` on `--batch` impulses (chunked).
+
+The baseline, timed in the same run, is the shipped network (10 agents): the ratios say
+how the cost grows with N, whatever the machine's load.
+
+Run:  python benches/bench_scale.py [--sizes 10 100 1000] [--batch 1000] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from bench_dsl import best_of, sample
+
+from nudge.dsl import compile_program, load_program
+from nudge.rules import rules_dir
+
+COPIED = ("rectangle", "triangle", "cross", "pick", "width", "height", "thick")  # (no family)
+
+
+def make_rules(folder: Path, agents: int) -> int:
+    """The shipped rules plus copies of their agents up to `agents` in all; returns the
+    number of agents."""
+    for path in rules_dir().glob("*.nudge"):
+        shutil.copy(path, folder / path.name)
+    texts = {name: (rules_dir() / f"{name}.nudge").read_text() for name in COPIED}
+    have = 10
+    copy = 0
+    while have < agents:
+        name = COPIED[copy % len(COPIED)]
+        number = copy // len(COPIED) + 1
+        text = re.sub(rf"\bagent {name}\b", f"agent {name}_{number}", texts[name])
+        if name not in ("width", "height", "thick"):  # a copy votes for its original family
+            text = text.replace("    half_life:", f"    votes_for: {name}\n    half_life:", 1)
+        (folder / f"{name}_{number}.nudge").write_text(text)
+        have += 1
+        copy += 1
+    return have
+
+
+def measure(size: int, batch: int, repeat: int) -> dict[str, float]:
+    with tempfile.TemporaryDirectory(prefix="nudge-scale-") as name:
+        folder = Path(name)
+        make_rules(folder, size)
+        start = time.perf_counter()
+        program = load_program([folder], roots=[rules_dir()])
+        loaded = time.perf_counter()
+        network = compile_program(program)
+        compiled = time.perf_counter()
+    rules = sum(len(a.rules) for a in program.agents.values())
+    impulses = sample(program, batch)
+    one = {k: (str(v[0]) if v.dtype.kind in "US" else float(v[0])) for k, v in impulses.items()}
+
+    def every_agent_once() -> None:
+        for agent in network.agents.values():
+            agent.evaluate_one(one)
+
+    t_one = best_of(repeat, every_agent_once)
+    network.evaluate(impulses)  # build the one batch function first
+    t_batch = best_of(repeat, network.evaluate, impulses)
+    return {"agents": len(program.agents), "rules": rules, "load": loaded - start,
+            "compile": compiled - loaded, "one": t_one, "batch": t_batch}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
+    parser.add_argument("--batch", type=int, default=1000)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    base = measure(10, args.batch, args.repeat)
+    print(f"| agents | rules | load | compile | one impulse | {args.batch:,}-impulse batch "
+          "| ratios to 10 agents (load+compile, one, batch) |")
+    print("|---|---|---|---|---|---|---|")
+    for size in args.sizes:
+        row = base if size == 10 else measure(size, args.batch, args.repeat)
+        setup, base_setup = row["load"] + row["compile"], base["load"] + base["compile"]
+        print(f"| {row['agents']:,} | {row['rules']:,} | {row['load']:.2f} s | "
+              f"{row['compile']:.2f} s | {row['one'] * 1e3:.2f} ms | "
+              f"{row['batch'] * 1e3:.0f} ms | {setup / base_setup:.0f}x, "
+              f"{row['one'] / base['one']:.0f}x, {row['batch'] / base['batch']:.0f}x |",
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()
