@@ -143,6 +143,12 @@ def run(args: argparse.Namespace) -> int:
                          progress=_progress(sys.stderr, weights, resumed, started, plan.laps))
     except KeyboardInterrupt:
         interrupted = True
+    except FileNotFoundError as error:  # Ctrl+C inside Optuna's lock comes out as this
+        if not tuning.interrupted_in_lock(error):
+            raise
+        interrupted = True
+        tuning.release_stale_lock(out)
+    if interrupted:
         print("\nnudge tune: interrupted; every completed trial is kept in "
               f"{out / tuning.STUDY_FILE}: the same command goes on from there",
               file=sys.stderr)

@@ -221,6 +221,23 @@ def train_trials(gesture_names: Sequence[str], plan: Plan) -> list[perception.Tr
 # ---- the study ---------------------------------------------------------------------------------
 
 
+def interrupted_in_lock(error: OSError) -> bool:
+    """Whether `error` is a Ctrl+C that hit Optuna's journal lock as it was released: the
+    lock's cleanup then raises FileNotFoundError for its `.rename` file in place of the
+    KeyboardInterrupt (optuna.storages.journal, JournalFileSymlinkLock.release)."""
+    return isinstance(error, FileNotFoundError) and str(error.filename or "").endswith(
+        ".rename")
+
+
+def release_stale_lock(out: Path) -> None:
+    """The journal's lock left held by a writer stopped inside it (every writer is stopped
+    by then: Ctrl+C reaches the whole process group); without this the next read would wait
+    out Optuna's grace period."""
+    lock = out / (STUDY_FILE + ".lock")
+    if lock.is_symlink() or lock.exists():
+        lock.unlink()
+
+
 def open_study(out: Path, program: Program, plan: Plan, rules_digest: str) -> optuna.Study:
     """The study in `out` (resumed if it is there), checked to be one of these rules and
     this plan; a trial left running by an interrupted run is marked failed."""

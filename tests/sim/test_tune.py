@@ -172,3 +172,20 @@ def test_ctrl_c_keeps_every_completed_trial_and_writes_the_report(rules, tmp_pat
     assert 2 <= len(done) < 50
     report = (out / "report.md").read_text()
     assert f"{len(done)} trials completed" in report and "was not read" in report
+
+
+def test_a_ctrl_c_inside_optunas_journal_lock_is_an_interruption(tmp_path):
+    """Optuna's lock, interrupted while released, raises FileNotFoundError for its rename
+    file instead of KeyboardInterrupt: `nudge tune` takes that for the Ctrl+C it is, and
+    clears the lock the stopped writer left, so that the report can still read the study."""
+    from nudge.sim import tuning
+
+    lost = FileNotFoundError(2, "No such file or directory",
+                             str(tmp_path / "study.journal.lock1f2e.rename"))
+    assert tuning.interrupted_in_lock(lost)
+    assert not tuning.interrupted_in_lock(FileNotFoundError(2, "gone", str(tmp_path / "x")))
+    lock = tmp_path / "study.journal.lock"
+    lock.symlink_to(tmp_path / "study.journal")
+    tuning.release_stale_lock(tmp_path)
+    assert not lock.is_symlink()
+    tuning.release_stale_lock(tmp_path)  # nothing left to clear: no error
