@@ -71,14 +71,14 @@ class JointServo:
 
 
 class ReturnMove:
-    """q(t) from `start` to `goal` along the joint-space line, starting at run time `t0`,
+    """q(u) from `start` to `goal` along the joint-space line, u the time along the plan,
     timed by the tool: it travels its path at `tool_speed` (and no joint faster than
     `joint_speed`), with sinusoidal speed ramps of `ramp` seconds at both ends."""
 
-    def __init__(self, m: mujoco.MjModel, start: np.ndarray, goal: np.ndarray, t0: float, *,
+    def __init__(self, m: mujoco.MjModel, start: np.ndarray, goal: np.ndarray, *,
                  tool_speed: float, joint_speed: float = JOINT_SPEED, ramp: float = RAMP,
                  site: str = TOOL_TIP_SITE) -> None:
-        self.start, self.goal, self.t0 = start.copy(), goal.copy(), t0
+        self.start, self.goal = start.copy(), goal.copy()
         self.delta = self.goal - self.start
         d = mujoco.MjData(m)
         sid = site_id(m, site)
@@ -100,13 +100,9 @@ class ReturnMove:
         self.duration = total / tool_speed + self.ramp if total > 0.0 else 0.0
         self._slope = np.diff(self._length) * SAMPLES  # d length / ds on each sample step
 
-    @property
-    def t_end(self) -> float:
-        return self.t0 + self.duration
-
     def _travel(self, t: float) -> tuple[float, float]:
-        """(distance along the way [m], its rate [m/s]) at run time t."""
-        u, ramp, v, total = t - self.t0, self.ramp, self.speed, self.duration
+        """(distance along the way [m], its rate [m/s]) at plan time t."""
+        u, ramp, v, total = t, self.ramp, self.speed, self.duration
         if u <= 0.0:
             return 0.0, 0.0
         if u >= total:
@@ -124,7 +120,7 @@ class ReturnMove:
             v * 0.5 * (1.0 - math.cos(math.pi * left / ramp))
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(joint angles [rad], joint velocities [rad/s]) at run time t."""
+        """(joint angles [rad], joint velocities [rad/s]) at plan time t (0 at the start)."""
         distance, rate = self._travel(t)
         k = int(np.clip(np.searchsorted(self._length, distance, side="right") - 1, 0,
                         SAMPLES - 1))

@@ -474,7 +474,7 @@ class OsPPosAgent:
                 return self.joint.update(q, qdot, self._hold_q, np.zeros_like(q), slow.grav)
         if self._move is None:  # the way back: to where the stop found the arm
             self.joint.reset()
-            self._move = ReturnMove(self.m, q, self._goal(t), 0.0,
+            self._move = ReturnMove(self.m, q, self._goal(t),
                                     tool_speed=RETURN_MARGIN * supervisor.limits.return_speed)
             self._move_t = 0.0
         q_d, qd_d = self._move.at(self._move_t)

@@ -61,15 +61,9 @@ class ProtectiveStop:
         self.emit = emit
         self.limits = limits or ProtectiveLimits()
         self.mode = Mode.RUNNING
-        self.stops = 0  # protective stops so far
         self.stopped_at = 0.0  # [s] when the latest began
         self.peak = 0.0  # [N] the largest force felt since then
         self._released_at: float | None = None
-
-    @property
-    def engaged(self) -> bool:
-        """Whether the servo is off its path (stopped or on its way back)."""
-        return self.mode is not Mode.RUNNING
 
     @property
     def released(self) -> bool:
@@ -91,7 +85,6 @@ class ProtectiveStop:
     def stop(self, t: float, cause: str, *, force: float, error: float, tool: Pair) -> None:
         """Enter the stop (from any mode; the plant calls this on a non-finite state)."""
         if self.mode is not Mode.STOPPED or cause == "non-finite state":
-            self.stops += 1
             self.emit("protective_stop", cause=cause,
                       force=round(force, 3) if math.isfinite(force) else None,
                       error=round(error, 6) if math.isfinite(error) else None,
