@@ -103,6 +103,7 @@ _BAD_QPOS, _BAD_QVEL, _BAD_QACC = (int(w) for w in (
     mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC))
 SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
+NOISE_CHUNK = 2048  # wrench noise values drawn at a time (two a step)
 VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
 
 # Path plane axes as columns: world = PATH_ORIGIN + AXES @ p_xz; `_to_path` goes back.
@@ -200,10 +201,11 @@ class PhysicsAgent:
         self.sensor = ForceWrist(m, d)
         self.site = site_id(m, TOOL_TIP_SITE)
         self.steps = 0  # physics steps taken; the state is at time steps * period
-        self.position = np.zeros(2)  # [m] tool tip, path coordinates, at `time`
-        self.velocity = np.zeros(2)  # [m/s] its true (unfiltered) in-plane velocity
-        self.applied = np.zeros(2)  # [N] operator force over the last step, path coordinates
-        self.wrench = np.zeros(2)  # [N] the sensor's last estimate + noise (before faults)
+        self._tip = (0.0, 0.0, 0.0, 0.0)  # tool tip (x, z) [m], (vx, vz) [m/s], path coords
+        self.applied = (0.0, 0.0)  # [N] operator force over the last step, path coordinates
+        self._wrench = (0.0, 0.0)  # [N] the sensor's last estimate + noise (before faults)
+        self._noise_drawn: list[float] = []
+        self._noise_next = 0
         # What the wrist sensor's maker would state, for preprocessing's health check. The
         # estimate alone is exact to rounding, so only added noise makes it a noisy sensor.
         self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
@@ -214,6 +216,8 @@ class PhysicsAgent:
         # script's every step (nudge live's arrow keys); None: nobody.
         self.person: Callable[[float], tuple[float, float]] | None = None
         self._twist = np.zeros(6)
+        self._tip_pos = d.site_xpos[self.site]  # views into d: bound once
+        self._tip_vel = self._twist[3:]
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
         self.diverged = 0  # non-finite steps undone (see `_undo_if_diverged`)
@@ -233,13 +237,28 @@ class PhysicsAgent:
             return np.full(2, np.nan)
         return self.reference_reader.at(self.time)[0]
 
+    @property
+    def position(self) -> np.ndarray:
+        """[m] tool tip, path coordinates, at `time` (a new array)."""
+        return np.array(self._tip[:2])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """[m/s] its true (unfiltered) in-plane velocity (a new array)."""
+        return np.array(self._tip[2:])
+
+    @property
+    def wrench(self) -> np.ndarray:
+        """[N] the sensor's last estimate + noise, before faults (a new array)."""
+        return np.array(self._wrench)
+
     def _read_tip(self) -> None:
         """Tip position and true velocity from the present kinematics (after mj_step1)."""
-        x, y, z = self.d.site_xpos[self.site].tolist()  # floats: cheaper than numpy for 3
-        self.position = np.array(_to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2]))
+        x, y, z = self._tip_pos.tolist()  # floats: cheaper than numpy for 3
         mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self.site,
                                  self._twist, 0)
-        self.velocity = np.array(_to_path(*self._twist[3:].tolist()))
+        self._tip = (*_to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2]),
+                     *_to_path(*self._tip_vel.tolist()))
 
     def publish(self) -> None:
         d = self.d
@@ -248,8 +267,8 @@ class PhysicsAgent:
         self.client.set(ARM_TOOL_POSE, ToolPose(d.site_xpos[self.site].copy(),
                                                 d.site_xmat[self.site].reshape(3, 3).copy()))
         self.client.set(keys.EE_POSITION, self.position)
-        reading = self.wrench if self.faults is None else self.faults.reading(self.time,
-                                                                              self.wrench)
+        wrench = self.wrench
+        reading = wrench if self.faults is None else self.faults.reading(self.time, wrench)
         if reading is not None:  # None: a dropout, nothing published
             self.client.set(keys.WRENCH, reading)
         if self.diverged:
@@ -281,20 +300,21 @@ class PhysicsAgent:
         """One timestep from `time`: mj_step2 on the present state, then mj_step1 of the next.
 
         The wrench estimate describes the state at the start of the step, with the force the
-        operator applied over it."""
+        operator applied over it. Plain floats between MuJoCo calls: arrays are made only
+        for what `publish` hands out."""
         m, d = self.m, self.d
         torque = self.client.get(ARM_TORQUE)
         d.ctrl[:] = 0.0 if torque is None else torque
-        applied = self.operator.force(self.time, self.position, self.velocity)
+        t = self.time
+        fx, fz = self.operator.force_xz(t, *self._tip)
         if self.person is not None:
-            px, pz = self.person(self.time)
+            px, pz = self.person(t)
             if px or pz:
-                applied = applied + (px, pz)
-        self.applied = applied
-        pushed = bool(applied[0] or applied[1]) or (self.external_enabled
-                                                    and bool(self.external.any()))
+                fx, fz = fx + px, fz + pz
+        self.applied = (fx, fz)
+        pushed = bool(fx or fz) or (self.external_enabled and bool(self.external.any()))
         if pushed or self._pushed:  # skipped while nobody pushes: xfrc_applied stays 0
-            np.matmul(AXES, applied, out=self._force)
+            np.matmul(AXES, np.array(self.applied), out=self._force)
             self._force += self.external[:3]
             apply_tool_force(m, d, self._force, self.external[3:])
             self._pushed = pushed
@@ -302,15 +322,26 @@ class PhysicsAgent:
         clock = d.time + self.period
         mujoco.mj_step2(m, d)
         diverged = self._undo_if_diverged(clock)  # MuJoCo's acceleration check, in mj_step2
-        wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
+        wx, wz = _to_path(*self.sensor.update_force().tolist())
         if self.noise:
-            wrench += self.rng.normal(0.0, self.noise, 2)
-        self.wrench = wrench
+            nx, nz = self._noise()
+            wx, wz = wx + nx, wz + nz
+        self._wrench = wx, wz
         self.steps += 1
         mujoco.mj_step1(m, d)  # positions and velocities of the new state
         if not diverged and self._undo_if_diverged(clock):  # its position and velocity checks
-            self.wrench = np.array(_to_path(*self.sensor.update_force().tolist()))
+            self._wrench = _to_path(*self.sensor.update_force().tolist())
         self._read_tip()
+
+    def _noise(self) -> tuple[float, float]:
+        """The next two draws of `rng.normal(0, noise)`, from draws made NOISE_CHUNK at a
+        time: a numpy call each step cost more than the rest of the sensor. The generator
+        fills a large request one value after the other, so the values are the same."""
+        k = self._noise_next
+        if k == len(self._noise_drawn):
+            self._noise_drawn, k = self.rng.normal(0.0, self.noise, NOISE_CHUNK).tolist(), 0
+        self._noise_next = k + 2
+        return self._noise_drawn[k], self._noise_drawn[k + 1]
 
     def tick(self, t: float) -> None:
         if self.time >= t - 0.5 * self.period:
@@ -358,9 +389,10 @@ class VelosAgent:
         qdot, slow = self.client.get(ARM_QDOT), self.client.get(OS_SLOW)
         if qdot is None or slow is None:
             return
-        twist = self.velos.update(qdot, slow.jac)
-        self.client.set(OS_VELOCITY, twist.copy())
-        self.client.set(keys.EE_VELOCITY, np.array(_to_path(*twist[:3].tolist())))
+        twist = self.velos.update(qdot, slow.jac)  # a new array: published as it is
+        self.client.set(OS_VELOCITY, twist)
+        vx, vy, vz, *_ = twist.tolist()
+        self.client.set(keys.EE_VELOCITY, np.array(_to_path(vx, vy, vz)))
 
 
 class OsPPosAgent:
@@ -561,4 +593,4 @@ class MujocoBackend:
 
     @property
     def applied(self) -> np.ndarray:
-        return self.physics.applied
+        return np.array(self.physics.applied)

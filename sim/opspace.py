@@ -104,17 +104,19 @@ class Velos:
 
     def reset(self, twist: np.ndarray | None = None) -> None:
         """Restart the filter at `twist` (zero if None)."""
-        self.twist[:] = 0.0 if twist is None else twist
+        self.twist = np.zeros(6) if twist is None else np.array(twist, dtype=float)
         self._primed = twist is not None
 
     def update(self, qvel: np.ndarray, jac: np.ndarray) -> np.ndarray:
-        """New sample from qvel [rad/s] and the (quasi-static) Jacobian; returns the twist."""
-        np.matmul(jac, qvel, out=self._raw)
+        """New sample from qvel [rad/s] and the (quasi-static) Jacobian; returns the twist,
+        a new array that the filter never writes to again (a blackboard may keep it)."""
+        raw = self._raw
+        mujoco.mju_mulMatVec(raw, jac, qvel)  # J qdot: half numpy's call cost
         if not self._primed:
-            self.twist[:] = self._raw
+            self.twist = raw.copy()
             self._primed = True
         else:
-            self.twist += self.alpha * (self._raw - self.twist)
+            self.twist = self.twist + self.alpha * (raw - self.twist)
         return self.twist
 
 
@@ -248,7 +250,6 @@ class OsPPos:
         self.hi = np.ascontiguousarray(torque_limits[:, 1])
         self.force = np.zeros(6)  # F'm, unit-inertia command
         self.tau = np.zeros(len(self.lo))  # [N m]
-        self._unclamped = np.zeros(len(self.lo))  # [N m] the torque before clamping
         self._rot_error = OrientationError()
         self._err = np.zeros(6)
         self._derr = np.zeros(6)
@@ -277,18 +278,20 @@ class OsPPos:
         np.subtract(e, self._derr, out=f)  # eq. (1)
         if self.feedforward:
             f += target.acc
-        np.matmul(slow.jt_lam, f, out=self.tau)  # eqs. (2) and (4): J^T Lambda F'm ...
+        # (6x6 products in MuJoCo's mju_mulMatVec: half numpy's call cost; it sums in its
+        # own order, so the last bit of a torque may differ from numpy's)
+        mujoco.mju_mulMatVec(self.tau, slow.jt_lam, f)  # eqs. (2) and (4): J^T Lambda F'm ...
         self.tau += slow.grav  # ... + J^T p(x) = g(q)
         if self.friction is not None:
-            np.matmul(slow.jinv, target.vel, out=self._qdot_ref)
+            mujoco.mju_mulMatVec(self._qdot_ref, slow.jinv, target.vel)
             self.friction.add_torque(self._qdot_ref, self.tau, self._scratch)
         tau = self.tau
         if self.guard is not None and q is not None:
             self.guard.add_torque(q, qdot, tau)
-        self._unclamped[:] = tau
+        unclamped = tau.tolist()  # compared as lists: (a != b).any() costs 6x more
         np.minimum(tau, self.hi, out=tau)
         np.maximum(tau, self.lo, out=tau)
-        self._saturated_last = saturated = bool((self._unclamped != tau).any())
+        self._saturated_last = saturated = tau.tolist() != unclamped
         self.saturated_ticks += saturated
         return tau
 
