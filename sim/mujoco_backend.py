@@ -7,12 +7,14 @@ fresh arrays that the writer never touches again):
 
 | agent | period | reads | writes |
 |---|---|---|---|
-| `physics` | 1 ms | arm.torque, reference* | arm.q, arm.qdot, arm.tool_pose, ee.position, wrench |
-| `velos` | 1 ms | arm.qdot, os.slow | os.velocity, ee.velocity |
-| `osslow` | 10 ms | arm.q | os.slow |
-| `osppos` | 1 ms | reference, arm.tool_pose, os.velocity, os.slow, wrench | arm.torque |
+| `physics` | 1 ms | arm.torque, reference* | arm.state, ee.position, wrench |
+| `velos` | 1 ms | arm.state, os.slow | os.velocity, ee.velocity |
+| `osslow` | 10 ms | arm.state | os.slow |
+| `osppos` | 1 ms | reference, arm.state, os.velocity, os.slow, wrench | arm.torque |
 
 (* physics reads the reference only for the trace's `.reference`; its period is the timestep.)
+`arm.state` is the joint state and the tool-tip pose in one record (`ArmState`): the three
+agents that read it read it whole, so one write a step serves them.
 
 `physics` is the robot and its sensors: it applies the latest torque and the operator's
 force (at the tool, so the wrist sensor feels it), steps MuJoCo, and publishes the joint
@@ -79,9 +81,7 @@ from .protective import Mode, ProtectiveLimits, ProtectiveStop
 from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 from .wrist import WristSensor, apply_tool_force
 
-ARM_Q = "arm.q"  # joint angles [rad], (6,)
-ARM_QDOT = "arm.qdot"  # joint velocities [rad/s], (6,)
-ARM_TOOL_POSE = "arm.tool_pose"  # ToolPose: tool-tip position and orientation, world
+ARM_STATE = "arm.state"  # ArmState: joint angles and velocities, tool-tip pose
 ARM_TORQUE = "arm.torque"  # commanded joint torques [N m], (6,), already clamped
 ARM_FAULTS = "arm.faults"  # how many times the physics had to undo a non-finite step
 OS_SLOW = "os.slow"  # SlowTerms: J, Lambda, J^T Lambda, g at some recent q
@@ -102,6 +102,7 @@ SLOW_PERIOD = 0.01  # [s] osslow, 100 Hz
 _BAD_QPOS, _BAD_QVEL, _BAD_QACC = (int(w) for w in (
     mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC))
+_SITE, _BODY = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_BODY
 SERVO_PERIOD = 0.001  # [s] osppos and velos, 1 kHz
 NOISE_CHUNK = 2048  # wrench noise values drawn at a time (two a step)
 VELOCITY_CUTOFF = 100.0  # [Hz] velos first-order low-pass corner
@@ -118,9 +119,13 @@ def _to_path(x: float, y: float, z: float) -> tuple[float, float]:
     return x * x0 + y * x1 + z * x2, x * z0 + y * z1 + z * z2
 
 
-class ToolPose(NamedTuple):
-    """A named tuple, not a frozen dataclass: physics writes one every millisecond."""
+class ArmState(NamedTuple):
+    """What the arm's encoders give, as physics publishes it every step: the joint state and
+    the tool-tip pose (forward kinematics). A named tuple, not a frozen dataclass: one is
+    written every millisecond."""
 
+    q: np.ndarray  # (6,) [rad] joint angles
+    qdot: np.ndarray  # (6,) [rad/s] joint velocities
     pos: np.ndarray  # (3,) [m] tool tip, world
     rot: np.ndarray  # (3, 3) tool axes as columns, world
 
@@ -171,8 +176,7 @@ class ForceWrist(WristSensor):
     def update_force(self) -> np.ndarray:
         """External force [N] on the tool, world frame (also `self.force`)."""
         mujoco.mju_mulMatVec3(self._f, self._rot, self._raw)
-        mujoco.mj_objectAcceleration(self.m, self.d, mujoco.mjtObj.mjOBJ_BODY, self.body,
-                                     self._acc, 0)
+        mujoco.mj_objectAcceleration(self.m, self.d, _BODY, self.body, self._acc, 0)
         mujoco.mju_scl3(self.force, self._lin_acc, self.mass)
         mujoco.mju_subFrom3(self.force, self._f)
         return self.force
@@ -196,7 +200,7 @@ class PhysicsAgent:
         self.noise = noise
         self.rng = np.random.default_rng(seed)
         self.client = board.client(self.name, reads=[ARM_TORQUE, keys.REFERENCE], writes=[
-            ARM_Q, ARM_QDOT, ARM_TOOL_POSE, keys.EE_POSITION, keys.WRENCH, ARM_FAULTS])
+            ARM_STATE, keys.EE_POSITION, keys.WRENCH, ARM_FAULTS])
         self.reference_reader = None if start is None else ReferenceReader(self.client, start)
         self.sensor = ForceWrist(m, d)
         self.site = site_id(m, TOOL_TIP_SITE)
@@ -216,7 +220,10 @@ class PhysicsAgent:
         # script's every step (nudge live's arrow keys); None: nobody.
         self.person: Callable[[float], tuple[float, float]] | None = None
         self._twist = np.zeros(6)
-        self._tip_pos = d.site_xpos[self.site]  # views into d: bound once
+        # views into d, bound once (each attribute access of MjData makes a new one)
+        self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
+        self._tip_pos = d.site_xpos[self.site]
+        self._tip_rot = d.site_xmat[self.site].reshape(3, 3)
         self._tip_vel = self._twist[3:]
         self._force = np.zeros(3)
         self._pushed = True  # clear xfrc_applied on the first step
@@ -255,17 +262,13 @@ class PhysicsAgent:
     def _read_tip(self) -> None:
         """Tip position and true velocity from the present kinematics (after mj_step1)."""
         x, y, z = self._tip_pos.tolist()  # floats: cheaper than numpy for 3
-        mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self.site,
-                                 self._twist, 0)
+        mujoco.mj_objectVelocity(self.m, self.d, _SITE, self.site, self._twist, 0)
         self._tip = (*_to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2]),
                      *_to_path(*self._tip_vel.tolist()))
 
     def publish(self) -> None:
-        d = self.d
-        self.client.set(ARM_Q, d.qpos.copy())
-        self.client.set(ARM_QDOT, d.qvel.copy())
-        self.client.set(ARM_TOOL_POSE, ToolPose(d.site_xpos[self.site].copy(),
-                                                d.site_xmat[self.site].reshape(3, 3).copy()))
+        self.client.set(ARM_STATE, ArmState(self._qpos.copy(), self._qvel.copy(),
+                                            self._tip_pos.copy(), self._tip_rot.copy()))
         self.client.set(keys.EE_POSITION, self.position)
         wrench = self.wrench
         reading = wrench if self.faults is None else self.faults.reading(self.time, wrench)
@@ -304,7 +307,7 @@ class PhysicsAgent:
         for what `publish` hands out."""
         m, d = self.m, self.d
         torque = self.client.get(ARM_TORQUE)
-        d.ctrl[:] = 0.0 if torque is None else torque
+        self._ctrl[:] = 0.0 if torque is None else torque
         t = self.time
         fx, fz = self.operator.force_xz(t, *self._tip)
         if self.person is not None:
@@ -318,7 +321,7 @@ class PhysicsAgent:
             self._force += self.external[:3]
             apply_tool_force(m, d, self._force, self.external[3:])
             self._pushed = pushed
-        self._good_q[:] = d.qpos
+        self._good_q[:] = self._qpos
         clock = d.time + self.period
         mujoco.mj_step2(m, d)
         diverged = self._undo_if_diverged(clock)  # MuJoCo's acceleration check, in mj_step2
@@ -359,13 +362,14 @@ class OsSlowAgent:
 
     def __init__(self, m: mujoco.MjModel, board: Blackboard, *, period: float = SLOW_PERIOD):
         self.period = period
-        self.client = board.client(self.name, reads=[ARM_Q], writes=[OS_SLOW])
+        self.client = board.client(self.name, reads=[ARM_STATE], writes=[OS_SLOW])
         self.slow = OsSlow(MujocoDynamics(m))
 
     def tick(self, t: float) -> None:
-        q = self.client.get(ARM_Q)
-        if q is None:
+        state = self.client.get(ARM_STATE)
+        if state is None:
             return
+        q = state.q
         s = self.slow
         s.update(q)
         self.client.set(OS_SLOW, SlowTerms(q, s.jac.copy(), s.lam.copy(), s.jt_lam.copy(),
@@ -381,15 +385,15 @@ class VelosAgent:
                  cutoff_hz: float = VELOCITY_CUTOFF):
         """cutoff_hz [Hz]: corner of the first-order filter, for calls every `period` [s]."""
         self.period = period
-        self.client = board.client(self.name, reads=[ARM_QDOT, OS_SLOW],
+        self.client = board.client(self.name, reads=[ARM_STATE, OS_SLOW],
                                    writes=[OS_VELOCITY, keys.EE_VELOCITY])
         self.velos = Velos(cutoff_hz=cutoff_hz, dt=period)
 
     def tick(self, t: float) -> None:
-        qdot, slow = self.client.get(ARM_QDOT), self.client.get(OS_SLOW)
-        if qdot is None or slow is None:
+        state, slow = self.client.get(ARM_STATE), self.client.get(OS_SLOW)
+        if state is None or slow is None:
             return
-        twist = self.velos.update(qdot, slow.jac)  # a new array: published as it is
+        twist = self.velos.update(state.qdot, slow.jac)  # a new array: published as it is
         self.client.set(OS_VELOCITY, twist)
         vx, vy, vz, *_ = twist.tolist()
         self.client.set(keys.EE_VELOCITY, np.array(_to_path(vx, vy, vz)))
@@ -416,8 +420,8 @@ class OsPPosAgent:
         self.m = m
         self.period = period
         self.client = board.client(
-            self.name, reads=[keys.REFERENCE, ARM_TOOL_POSE, OS_VELOCITY, OS_SLOW, keys.WRENCH,
-                              ARM_Q, ARM_QDOT, ARM_FAULTS],
+            self.name, reads=[keys.REFERENCE, ARM_STATE, OS_VELOCITY, OS_SLOW, keys.WRENCH,
+                              ARM_FAULTS],
             writes=[ARM_TORQUE, keys.HALT])
         self.reference = ReferenceReader(self.client, start)
         self.stale = DROPOUT_PERIODS * m.opt.timestep  # [s] an older wrench is no reading
@@ -436,11 +440,11 @@ class OsPPosAgent:
         self._move_t = 0.0  # [s] how far along its plan the way back is
 
     def tick(self, t: float) -> None:
-        pose = self.client.get(ARM_TOOL_POSE)
+        state = self.client.get(ARM_STATE)
         twist, slow = self.client.get(OS_VELOCITY), self.client.get(OS_SLOW)
-        if pose is None or twist is None or slow is None:
+        if state is None or twist is None or slow is None:
             return
-        q, qdot = self.client.get(ARM_Q), self.client.get(ARM_QDOT)
+        q, qdot = state.q, state.qdot
         # The sensed force, from a valid reading only: a NaN or inf (hypot is then NaN or
         # inf) or a stale wrench (a dropout) is no force; preprocessing logs the fault.
         # Two floats: no numpy at 1 kHz.
@@ -466,22 +470,22 @@ class OsPPosAgent:
         if faults is not None and faults != self._faults_seen:  # physics undid a step
             self._faults_seen = faults
             supervisor.stop(t, "non-finite state", force=math.nan, error=math.nan,
-                            tool=self._tool(pose.pos))
+                            tool=self._tool(state.pos))
         if supervisor.mode is Mode.RUNNING:
-            (x, y, z), (tx, ty, tz) = pose.pos.tolist(), tp.tolist()
+            (x, y, z), (tx, ty, tz) = state.pos.tolist(), tp.tolist()
             error = math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2)
             if supervisor.update(t, force, error, (px, pz)) is Mode.RUNNING:
-                tau = self.servo.update(pose.pos, pose.rot, twist, target, slow, q, qdot)
+                tau = self.servo.update(state.pos, state.rot, twist, target, slow, q, qdot)
                 self.client.set(ARM_TORQUE, tau.copy())
                 return
-        self.client.set(ARM_TORQUE, self._protective_torque(t, force, pose, q, qdot,
+        self.client.set(ARM_TORQUE, self._protective_torque(t, force, state, q, qdot,
                                                             slow).copy())
 
     def _tool(self, pos: np.ndarray) -> tuple[float, float]:
         x, y, z = pos.tolist()
         return _to_path(x - _ORIGIN[0], y - _ORIGIN[1], z - _ORIGIN[2])
 
-    def _protective_torque(self, t: float, force: float, pose: ToolPose, q: np.ndarray,
+    def _protective_torque(self, t: float, force: float, state: ArmState, q: np.ndarray,
                            qdot: np.ndarray, slow: SlowTerms) -> np.ndarray:
         """Stopped: hold where the push leaves the arm; returning: the way back; resumed:
         the path servo again from the next tick."""
@@ -494,7 +498,7 @@ class OsPPosAgent:
         if supervisor.mode is Mode.STOPPED:
             self._move = None
             moving = float(np.abs(qdot).max()) > AT_REST
-            if supervisor.update(t, force, 0.0, self._tool(pose.pos),
+            if supervisor.update(t, force, 0.0, self._tool(state.pos),
                                  at_rest=not moving) is Mode.STOPPED:
                 if not supervisor.released:  # pushed: resist, within the motors' torque
                     self._hold_q = self._stop_q
@@ -516,7 +520,7 @@ class OsPPosAgent:
         # never a reason to stop again.
         pace = 1.0 if error <= RETURN_LAG else max(0.25, 1.0 - (error - RETURN_LAG) / 0.04)
         self._move_t += pace * self.period
-        mode = supervisor.update(t, force, 0.0, self._tool(pose.pos))
+        mode = supervisor.update(t, force, 0.0, self._tool(state.pos))
         if mode is Mode.STOPPED:  # pushed again on the way back: resist from here
             self._stop_q, self._move = q.copy(), None
             self._hold_q = self._stop_q

@@ -120,27 +120,31 @@ def test_agents_are_separate_blackboard_clients():
     assert [a.name for a in agents] == ["physics", "velos", "osslow", "osppos"]
     assert [a.period for a in agents] == [0.001, 0.001, 0.01, 0.001]
     assert len({id(a.client) for a in agents}) == 4
-    with pytest.raises(UndeclaredKeyError, match="agent 'osppos' may not write 'arm.q'"):
-        backend.osppos.client.set(mb.ARM_Q, np.zeros(6))
+    with pytest.raises(UndeclaredKeyError, match="agent 'osppos' may not write 'arm.state'"):
+        backend.osppos.client.set(mb.ARM_STATE, None)
     with pytest.raises(UndeclaredKeyError, match="may not write 'arm.torque'"):
         backend.physics.client.set(mb.ARM_TORQUE, np.zeros(6))
     with pytest.raises(UndeclaredKeyError, match="may not read 'reference'"):
         backend.velos.client.get(keys.REFERENCE)
-    with pytest.raises(UndeclaredKeyError, match="may not read 'arm.qdot'"):
-        backend.osslow.client.get(mb.ARM_QDOT)
+    with pytest.raises(UndeclaredKeyError, match="may not read 'os.velocity'"):
+        backend.osslow.client.get(mb.OS_VELOCITY)
 
 
 def test_agents_publish_their_keys():
     result = run("start: {shape: rectangle}\nduration: 0.05\n")
     board = result.network.board.snapshot()
     writers = {key: board[key].writer for key in (
-        mb.ARM_Q, mb.ARM_QDOT, mb.ARM_TOOL_POSE, keys.EE_POSITION, keys.WRENCH, mb.OS_SLOW,
-        mb.OS_VELOCITY, keys.EE_VELOCITY, mb.ARM_TORQUE)}
-    assert writers == {mb.ARM_Q: "physics", mb.ARM_QDOT: "physics",
-                       mb.ARM_TOOL_POSE: "physics", keys.EE_POSITION: "physics",
+        mb.ARM_STATE, keys.EE_POSITION, keys.WRENCH, mb.OS_SLOW, mb.OS_VELOCITY,
+        keys.EE_VELOCITY, mb.ARM_TORQUE)}
+    assert writers == {mb.ARM_STATE: "physics", keys.EE_POSITION: "physics",
                        keys.WRENCH: "physics", mb.OS_SLOW: "osslow", mb.OS_VELOCITY: "velos",
                        keys.EE_VELOCITY: "velos", mb.ARM_TORQUE: "osppos"}
-    assert board[mb.ARM_Q].t == pytest.approx(0.05)
+    assert board[mb.ARM_STATE].t == pytest.approx(0.05)
+    state, d, site = board[mb.ARM_STATE].value, result.backend.d, result.backend.physics.site
+    for published, now in ((state.q, d.qpos), (state.qdot, d.qvel), (state.pos, d.site_xpos[site]),
+                           (state.rot, d.site_xmat[site].reshape(3, 3))):
+        np.testing.assert_array_equal(published, now)  # the state at the last step: copies
+        assert not np.shares_memory(published, now)
     np.testing.assert_allclose(board[keys.WRENCH].value, 0.0, atol=1e-9)  # nobody pushes
 
 
