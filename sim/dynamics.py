@@ -137,3 +137,9 @@ class MujocoDynamics:
         mujoco.mj_crb(m, d)
         mujoco.mj_fullM(m, d, mass)
         mujoco.mj_rne(m, d, 0, grav)
+
+    def solve_mass(self, x: np.ndarray, y: np.ndarray) -> None:
+        """x = A^-1 y, row by row (x, y: (k, nv), C order), with A from the last `compute`:
+        MuJoCo's own sparse factor of A, a fifth of numpy.linalg.solve's cost on 6x6."""
+        mujoco.mj_factorM(self.m, self.d)
+        mujoco.mj_solveM(self.m, self.d, x, y)

@@ -100,13 +100,14 @@ def world_to_path_vector(v: np.ndarray) -> np.ndarray:
 class OrientationError:
     """Rotation vector (axis * angle) [rad], world frame, taking rot_des to rot.
 
-    A callable with its quaternion buffers allocated once, for the 1 kHz servo."""
+    A callable with its quaternion buffers allocated once, for the 1 kHz servo; `out`, if
+    given, is the (3,) array (a view, say) it writes its answer into."""
 
-    def __init__(self) -> None:
+    def __init__(self, out: np.ndarray | None = None) -> None:
         self._q = np.empty(4)
         self._qd = np.empty(4)
         self._qe = np.empty(4)
-        self.out = np.empty(3)
+        self.out = np.empty(3) if out is None else out
         self._last_des = None  # a read-only rot_des whose quaternion is in _qd
 
     def __call__(self, rot: np.ndarray, rot_des: np.ndarray) -> np.ndarray:

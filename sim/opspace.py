@@ -76,11 +76,18 @@ class OsSlow:
         self.lam = np.zeros((6, 6))  # Lambda [kg] (position) / [kg m^2] (orientation)
         self.jt_lam = np.zeros((n, 6))  # J^T Lambda, what the servo multiplies F'm with
         self.jinv = np.zeros((n, 6))  # A^-1 J^T Lambda: task twist -> joint velocities
+        # x = A^-1 y by the dynamics' own factor of A, where it has one (MujocoDynamics)
+        self._solve_mass = getattr(dynamics, "solve_mass", None)
+        self._a_inv_j = np.zeros((6, n))  # (A^-1 J^T)^T: the rows of J, each through A^-1
 
     def update(self, q: np.ndarray) -> None:
         """Recompute every term at q [rad]."""
         self.dynamics.compute(q, self.jac, self.mass, self.grav)
-        a_inv_jt = np.linalg.solve(self.mass, self.jac.T)
+        if self._solve_mass is not None:  # MuJoCo's factor of A, kept from `compute`
+            self._solve_mass(self._a_inv_j, self.jac)
+            a_inv_jt = self._a_inv_j.T
+        else:
+            a_inv_jt = np.linalg.solve(self.mass, self.jac.T)
         lam_inv = self.jac @ a_inv_jt
         w, v = np.linalg.eigh(lam_inv)
         # Damped inverse: w / (w^2 + eps^2) = 1/w away from singularities, -> 0 at them.
@@ -250,8 +257,9 @@ class OsPPos:
         self.hi = np.ascontiguousarray(torque_limits[:, 1])
         self.force = np.zeros(6)  # F'm, unit-inertia command
         self.tau = np.zeros(len(self.lo))  # [N m]
-        self._rot_error = OrientationError()
-        self._err = np.zeros(6)
+        self._err = np.zeros(6)  # the pose error, and views of its halves, bound once
+        self._err_pos = self._err[:3]
+        self._rot_error = OrientationError(out=self._err[3:])  # writes the orientation half
         self._derr = np.zeros(6)
 
     def update(
@@ -261,8 +269,8 @@ class OsPPos:
         """Torques [N m] from tool pose (pos [m], rot 3x3), filtered twist and the target;
         with the joint state (q [rad], qdot [rad/s]) the guard keeps the joints in range."""
         f, e = self.force, self._err
-        np.subtract(pos, target.pos, out=e[:3])
-        e[3:] = self._rot_error(rot, target.rot)
+        np.subtract(pos, target.pos, out=self._err_pos)
+        self._rot_error(rot, target.rot)  # into e[3:]
         integrate = self._integrate and not (self.hold_integral or self._saturated_last)
         if integrate:  # np.minimum and np.maximum: np.clip costs 4x more on 6 numbers
             i = self.integral

@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -226,3 +227,14 @@ def test_backend_imports_without_a_display_or_the_viewer():
                           env=env, timeout=60, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "False"
+
+
+def test_wrench_noise_drawn_in_chunks_is_the_noise_of_one_draw_a_step():
+    """The physics draws its noise NOISE_CHUNK values at a time; the values must be those
+    that `rng.normal(0, noise, 2)` each step gives (the recorded runs depend on them)."""
+    stub = SimpleNamespace(rng=np.random.default_rng(7), noise=0.3, _noise_drawn=[],
+                           _noise_next=0)
+    steps = mb.NOISE_CHUNK + 100  # over a chunk's end
+    got = [mb.PhysicsAgent._noise(stub) for _ in range(steps)]
+    rng = np.random.default_rng(7)
+    assert got == [tuple(rng.normal(0.0, 0.3, 2).tolist()) for _ in range(steps)]

@@ -61,3 +61,16 @@ def test_mujoco_dynamics_compute_matches_full_forward(arm):
         assert np.abs(mass - ref_mass).max() < TOL
         assert np.abs(grav - d.qfrc_bias).max() < TOL
         assert np.abs(jac - dyn.tool_jacobian(q)).max() < TOL
+
+
+def test_mujoco_solve_mass_is_the_inverse_of_the_mass_matrix(arm):
+    m, _ = arm
+    dyn = MujocoDynamics(m)
+    rng = np.random.default_rng(4)
+    jac, mass, grav = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros(6)
+    for _ in range(5):
+        dyn.compute(rng.uniform(-1.0, 1.0, 6), jac, mass, grav)
+        rhs = rng.normal(size=(4, 6))
+        x = np.zeros_like(rhs)
+        dyn.solve_mass(x, rhs)
+        np.testing.assert_allclose(x @ mass, rhs, atol=1e-12)  # A symmetric: x A = rhs

@@ -64,3 +64,37 @@ def test_osppos_at_the_target_commands_gravity_only(arm):
     tau = servo.update(target.pos.copy(), target.rot.copy(), np.zeros(6), target, slow)
     assert not servo.saturated
     assert tau == pytest.approx(slow.grav, abs=1e-9)
+
+
+class _WithoutFactor:
+    """MujocoDynamics seen through the bare `Dynamics` protocol: no `solve_mass`."""
+
+    def __init__(self, m):
+        self._inner = MujocoDynamics(m)
+        self.nv = self._inner.nv
+
+    def compute(self, q, jac, mass, grav):
+        self._inner.compute(q, jac, mass, grav)
+
+
+def test_osslow_by_mujocos_factor_agrees_with_numpys_solve(arm):
+    m, _ = arm
+    rng = np.random.default_rng(3)
+    fast, plain = OsSlow(MujocoDynamics(m)), OsSlow(_WithoutFactor(m))
+    for _ in range(10):
+        q = HOME_Q + rng.uniform(-0.5, 0.5, 6)
+        fast.update(q)
+        plain.update(q)
+        for name in ("lam", "jt_lam", "jinv"):
+            a, b = getattr(fast, name), getattr(plain, name)
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
+
+
+def test_velos_hands_out_a_new_array_each_sample():
+    """velos publishes the twist as it is: the filter must never write to it again."""
+    velos = Velos(cutoff_hz=100.0, dt=0.001)
+    first = velos.update(np.ones(6), np.eye(6))
+    kept = first.copy()
+    second = velos.update(np.full(6, 2.0), np.eye(6))
+    assert second is not first and not np.shares_memory(first, second)
+    np.testing.assert_array_equal(first, kept)
