@@ -23,7 +23,6 @@ from typing import Protocol
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from nudge.sim.model import MODEL_PATH, TOOL_TIP_SITE, load_model, site_id
 
@@ -46,9 +45,15 @@ def mjcf_gravity(path: Path | str) -> np.ndarray:
 
 
 class PinocchioDynamics:
-    """Pinocchio model of the MJCF, with the tool-tip site as frame `site`."""
+    """Pinocchio model of the MJCF, with the tool-tip site as frame `site`.
+
+    Pinocchio is imported here, on first use, not with the module: it takes about 80 ms,
+    which `nudge sim` on MuJoCo (whose osslow uses `MujocoDynamics`) never needs."""
 
     def __init__(self, path: Path | str = MODEL_PATH, *, site: str = TOOL_TIP_SITE) -> None:
+        import pinocchio
+
+        self.pin = pin = pinocchio
         self.model = pin.buildModelFromMJCF(str(path))
         # Pinocchio does not read <option gravity>: take it from the file (MuJoCo's default
         # when absent), without MuJoCo, so that a real arm's loop runs on Pinocchio alone.
@@ -62,28 +67,28 @@ class PinocchioDynamics:
 
     def tool_tip_position(self, q: np.ndarray) -> np.ndarray:
         """Tool-tip position [m] in world."""
-        pin.framesForwardKinematics(self.model, self.data, q)
+        self.pin.framesForwardKinematics(self.model, self.data, q)
         return self.data.oMf[self.frame_id].translation.copy()
 
     def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
         """6 x nv tool-tip Jacobian, LOCAL_WORLD_ALIGNED: rows (v [m/s], w [rad/s]) in world."""
-        return pin.computeFrameJacobian(
-            self.model, self.data, q, self.frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return self.pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, self.pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space mass matrix A(q) [kg m^2], motor armature included, symmetric."""
-        a = pin.crba(self.model, self.data, q)
+        a = self.pin.crba(self.model, self.data, q)
         return np.triu(a) + np.triu(a, 1).T  # crba fills the upper triangle only
 
     def gravity_torques(self, q: np.ndarray) -> np.ndarray:
         """Joint torques [N m] that balance gravity at q."""
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        return self.pin.computeGeneralizedGravity(self.model, self.data, q).copy()
 
     def compute(self, q: np.ndarray, jac: np.ndarray, mass: np.ndarray, grav: np.ndarray) -> None:
         jac[:] = self.tool_jacobian(q)
         mass[:] = self.mass_matrix(q)
-        grav[:] = pin.computeGeneralizedGravity(self.model, self.data, q)
+        grav[:] = self.pin.computeGeneralizedGravity(self.model, self.data, q)
 
 
 class MujocoDynamics:
