@@ -10,8 +10,8 @@ state) is timed; each second's cost is divided by that burst's step. Medians ove
 seconds. Printed:
 
 1. the whole loop (what `nudge sim --backend mujoco` runs once the network is built: every
-   agent, the scheduler, the trace recorder) in bare steps per simulated ms, and the
-   real-time factor that makes at the median bare step;
+   agent, the scheduler, the trace recorder) in bare steps per simulated ms, and its
+   real-time factor (an absolute figure, so only as good as the moment's load);
 2. from a further, instrumented run: the plant's own agents (physics, velos, osslow,
    osppos), each timed around its tick, in the same units; the rest is the network, the
    scheduler and the recorder, which are not the arm's.
@@ -59,8 +59,10 @@ def bare_stepper(start: tuple[np.ndarray, np.ndarray]):
     return timed
 
 
-def run_loop(script, bare, *, timed: dict[str, float] | None = None) -> list[float]:
-    """The loop's cost [bare steps per simulated ms], chunk by chunk: the network is
+def run_loop(script, bare, *, timed: dict[str, list[float]] | None = None
+             ) -> tuple[list[float], list[float]]:
+    """The loop's cost [bare steps per simulated ms] and real-time factor, chunk by chunk
+    (two lists): the network is
     assembled untimed, then run CHUNK seconds at a time, a burst of bare steps timed after
     each chunk, so that both see the same load. With `timed`, each plant agent's tick is
     wrapped and its wall time, in the same units, added up there, chunk by chunk."""
@@ -77,7 +79,7 @@ def run_loop(script, bare, *, timed: dict[str, float] | None = None) -> list[flo
                 spent[name] += time.perf_counter() - t0
 
             task.fn = wrapped
-    ratios = []
+    ratios, rtf = [], []
     t = 0.0
     while t < script.duration - 1e-9:
         end = min(t + CHUNK, script.duration)
@@ -88,12 +90,13 @@ def run_loop(script, bare, *, timed: dict[str, float] | None = None) -> list[flo
         step = bare()
         ms = (end - t) * 1e3
         ratios.append(wall / ms * 1e6 / step)
+        rtf.append((end - t) / wall)
         if timed is not None:
             for name, s in spent.items():
                 timed.setdefault(name, []).append(s / ms * 1e6 / step)
             timed.setdefault("bare us", []).append(step)
         t = end
-    return ratios
+    return ratios, rtf
 
 
 def main() -> None:
@@ -104,11 +107,13 @@ def main() -> None:
     script = load_script(args.script)
     first = replay.assemble(script, backend="mujoco").backend
     bare = bare_stepper((first.start_q.copy(), first.d.qvel.copy()))
-    ratios = []
+    ratios, rtf = [], []
     for _ in range(args.repeat):
-        ratios += run_loop(script, bare)
+        more, faster = run_loop(script, bare)
+        ratios += more
+        rtf += faster
     parts: dict[str, list[float]] = {}
-    timed = run_loop(script, bare, timed=parts)
+    timed, _ = run_loop(script, bare, timed=parts)
     print(f"MuJoCo {mujoco.__version__}; {args.script}, {script.duration:g} s simulated, "
           f"in chunks of {CHUNK:g} s, each followed by {BARE_STEPS} bare mj_step calls timed "
           f"(their mean {statistics.mean(parts['bare us']):.2f} us, from "
@@ -116,9 +121,8 @@ def main() -> None:
           f"BLAS threads {os.environ['OPENBLAS_NUM_THREADS']}")
     med = statistics.median(ratios)
     print(f"whole loop ({args.repeat} runs, {len(ratios)} chunks): median {med:.1f} bare "
-          f"steps per simulated ms (best chunk {min(ratios):.1f}; target <= 5), i.e. "
-          f"{1e3 / (med * statistics.median(parts['bare us'])):.1f}x real time at the median "
-          "bare step")
+          f"steps per simulated ms (best chunk {min(ratios):.1f}; target <= 5); "
+          f"{statistics.median(rtf):.1f}x real time (median chunk; target >= 50x)")
     print(f"per part, instrumented run (median chunk {statistics.median(timed):.1f} steps in "
           "all, timers included), bare steps per simulated ms:")
     mine = [sum(v) for v in zip(*(parts[name] for name in PLANT), strict=True)]
