@@ -28,7 +28,7 @@ at the same instants and run in that order: the controller always sees the state
 physics has just produced, and the torque osppos writes at t is the one applied over
 [t, t + 1 ms]. (osslow's instants are sums of 0.01 s, the others' sums of 0.001 s: they
 differ in the last bits, so osslow mostly runs just before physics or just after osppos of
-"its" millisecond, rarely between velos and osppos; nothing depends on which.) Velos
+"its" millisecond, rarely between velos and osppos: the law takes J as quasi-static.) Velos
 filters with the latest J osslow wrote, up to 10 ms old (quasi-static, as the paper says);
 carttraj runs at its own phase, so osppos extrapolates the reference from
 the time it was written to its own time with the reference's velocity and acceleration.
