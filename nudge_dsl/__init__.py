@@ -26,6 +26,7 @@ from .diagnostics import (
     Severity,
     point_span,
 )
+from .gc_pause import gc_paused
 from .inputs import Provided
 from .lint import lint
 from .loader import expand, load
@@ -65,7 +66,12 @@ def check_paths(paths: Iterable[str | Path], *, warnings: bool = True,
     `provided`: what the runtime writes for rules (else features nothing provides are not
     sought). `overlay`: text by absolute path that stands for a file (an editor's buffer).
     """
-    paths = [Path(p) for p in paths]
+    with gc_paused():
+        return _check_paths([Path(p) for p in paths], warnings, roots, provided, overlay)
+
+
+def _check_paths(paths: list[Path], warnings: bool, roots: Iterable[Path],
+                 provided: Provided | None, overlay: dict[Path, str] | None) -> CheckResult:
     loaded = load(paths, roots=roots, overlay=overlay)
     if not loaded.sources and not loaded.diagnostics:  # an empty folder: nothing at all
         where = paths[0] if paths else Path(".")
