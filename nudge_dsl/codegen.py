@@ -22,7 +22,10 @@ NUMPY = "numpy"
 
 @dataclass
 class Emitter:
-    """Collects statements; every sub-expression gets its own local, computed once."""
+    """Collects statements; every sub-expression gets its own local, computed once: the
+    code is in single assignment and its expressions are pure, so an expression written
+    again (the same hedge, `not` or conjunction in another rule) is the local it made first.
+    Only new arrays that are handed out (zeros, stacks) are never shared."""
 
     dialect: str
     features: dict[str, Feature]
@@ -30,7 +33,9 @@ class Emitter:
     _names: dict[str, str] = field(default_factory=dict)
     _count: int = 0
 
-    def local(self, expression: str, key: str | None = None) -> str:
+    def local(self, expression: str, key: str | None = None, *, share: bool = True) -> str:
+        if key is None and share:
+            key = "=" + expression
         if key is not None and key in self._names:
             return self._names[key]
         self._count += 1
@@ -84,7 +89,11 @@ class Emitter:
         if self.dialect == SCALAR:
             present = self.present(feature)
             return self.local(f"(({x} + {h - c!r}) % {p!r} + {c - h!r}) if {present} else 0.0")
-        return self.local(f"_np.mod({x} + {h - c!r}, {p!r}) + {c - h!r}")
+        # adding a zero changes no value here (only -0.0, which the modulo maps to 0.0
+        # anyway), so a set centred on the period's middle skips two whole-array additions
+        shifted = x if h - c == 0.0 else f"{x} + {h - c!r}"
+        wrapped = f"_np.mod({shifted}, {p!r})"
+        return self.local(wrapped if c - h == 0.0 else f"{wrapped} + {c - h!r}")
 
     def _shape(self, w: str, m: Membership) -> str:
         scalar = self.dialect == SCALAR

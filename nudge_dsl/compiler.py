@@ -19,7 +19,9 @@ import numpy as np
 
 from . import ast
 from .codegen import NUMPY, SCALAR, Emitter
+from .gc_pause import gc_paused
 from .model import Agent, Feature, Program
+from .structure import agent_key
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,23 +54,54 @@ class OneEvaluation:
         return sorted(pairs, key=lambda pair: -pair[1])
 
 
+class AgentCode:
+    """An agent's two generated functions. Agents of one network with the same structure
+    (`structure.agent_key`: copies under new names) share one: generating and compiling the
+    code is most of a compile. The batch function is made at its first use: the network's
+    batch path (`CompiledNetwork.evaluate`) does not need it."""
+
+    def __init__(self, agent: Agent, features: dict[str, Feature]):
+        self._agent, self._features = agent, features
+        self.scalar_source = _emit(agent, features, SCALAR, "_evaluate_one")
+        self.one = _function(self.scalar_source, "_evaluate_one", agent.name)
+        self._batch = None
+        self._numpy_source = None
+
+    @property
+    def numpy_source(self) -> str:
+        if self._numpy_source is None:
+            self._numpy_source = _emit(self._agent, self._features, NUMPY, "_evaluate_batch")
+        return self._numpy_source
+
+    @property
+    def batch(self):
+        if self._batch is None:
+            self._batch = _function(self.numpy_source, "_evaluate_batch", self._agent.name)
+        return self._batch
+
+
+def _function(source: str, name: str, agent: str):
+    namespace: dict = {"_np": np, "_exp": math.exp}
+    exec(compile(source, f"<nudge agent {agent}>", "exec"), namespace)  # noqa: S102
+    return namespace[name]
+
+
 class CompiledAgent:
     """An agent's rules as two generated functions; `source` shows them for debugging."""
 
-    def __init__(self, agent: Agent, features: dict[str, Feature]):
+    def __init__(self, agent: Agent, features: dict[str, Feature], code: AgentCode | None = None):
         self.agent = agent
         self.labels = agent.rule_labels
         self.reflexes = tuple(rule for rule in agent.rules if rule.reflex is not None)
         self.reflex_parameters = tuple(rule.reflex.parameter for rule in self.reflexes)
         self._features = {name: features[name] for name in agent.reads}
         self.reads = agent.reads
-        scalar_src = _emit(agent, features, SCALAR, "_evaluate_one")
-        numpy_src = _emit(agent, features, NUMPY, "_evaluate_batch")
-        self.source = scalar_src + "\n" + numpy_src
-        namespace: dict = {"_np": np, "_exp": math.exp}
-        exec(compile(self.source, f"<nudge agent {agent.name}>", "exec"), namespace)  # noqa: S102
-        self._one = namespace["_evaluate_one"]
-        self._batch = namespace["_evaluate_batch"]
+        self.code = code if code is not None else AgentCode(agent, features)
+        self._one = self.code.one
+
+    @property
+    def source(self) -> str:
+        return self.code.scalar_source + "\n" + self.code.numpy_source
 
     def evaluate_one(self, features: Mapping[str, float | str | None]) -> OneEvaluation:
         activations, delta, dampen, level, changes = self._one(features)
@@ -76,7 +109,7 @@ class CompiledAgent:
 
     def evaluate(self, batch: Mapping[str, object]) -> Evaluation:
         arrays, n = _prepare(batch, self._features)
-        activations, delta, dampen, level, changes = self._batch(arrays, n)
+        activations, delta, dampen, level, changes = self.code.batch(arrays, n)
         return Evaluation(self.labels, activations, delta, dampen, level, changes)
 
 
@@ -88,13 +121,27 @@ class CompiledNetwork:
 
     def __init__(self, program: Program):
         self.program = program
-        self.agents = {name: CompiledAgent(agent, program.features)
-                       for name, agent in program.agents.items()}
+        codes: dict[tuple, AgentCode] = {}  # by structure: copies of an agent share one
+        self.agents = {}
+        self._keys: list[int] = []
+        for name, agent in program.agents.items():
+            key = agent_key(agent)
+            code = codes.get(key)
+            if code is None:
+                code = codes[key] = AgentCode(agent, program.features)
+            self._keys.append(id(code))  # a small stand-in for the key, cheap to hash
+            self.agents[name] = CompiledAgent(agent, program.features, code)
         self._network = None  # the one batch function, made at the first batch
+        self._impulse = None  # the flattened network, made at the first `evaluate_impulse`
 
     def _batch_function(self):
         if self._network is None:
-            agents = [self.program.agents[name] for name in self.agents]
+            # one evaluation per structure: copies of an agent get the same arrays
+            distinct: dict[int, int] = {}
+            self._slot = [distinct.setdefault(id(a.code), len(distinct))
+                          for a in self.agents.values()]
+            firsts = {id(a.code): a.agent for a in reversed(self.agents.values())}
+            agents = [firsts[key] for key in distinct]
             reads = dict.fromkeys(r for a in agents for r in a.reads)
             self._features = {name: self.program.features[name] for name in reads}
             source = _emit_network(agents, self.program.features, "_evaluate_network")
@@ -106,27 +153,49 @@ class CompiledNetwork:
     def evaluate(self, batch: Mapping[str, object], *,
                  chunk: int | None = None) -> dict[str, Evaluation]:
         """Every agent on a batch of N impulses, in one function over chunks of `chunk`
-        impulses (default CHUNK), so that the intermediate arrays never grow with N."""
+        impulses (default CHUNK), so that the intermediate arrays never grow with N.
+        Agents with the same structure (copies under other names) are evaluated once and
+        share their result arrays, which are therefore read-only."""
         function = self._batch_function()
         arrays, n = _prepare(batch, self._features)
         step = chunk or self.CHUNK
         parts = [function({k: v[i:i + step] for k, v in arrays.items()}, min(step, n - i))
                  for i in range(0, n, step)] or [function(arrays, 0)]
-        out = {}
-        for k, (name, agent) in enumerate(self.agents.items()):
+        results = []
+        for k in range(len(parts[0])):
             pieces = [part[k] for part in parts]
-            activations, delta, dampen, level, changes = (
-                np.concatenate([p[j] for p in pieces]) if pieces[0][j] is not None else None
-                for j in range(5))
-            out[name] = Evaluation(agent.labels, activations, delta, dampen, level, changes)
-        return out
+            fields = [np.concatenate([p[j] for p in pieces]) if pieces[0][j] is not None
+                      else None for j in range(5)]
+            for array in fields:
+                if array is not None:
+                    array.flags.writeable = False
+            results.append(fields)
+        return {name: Evaluation(agent.labels, *results[slot])
+                for (name, agent), slot in zip(self.agents.items(), self._slot, strict=True)}
 
     def evaluate_one(self, features: Mapping[str, object]) -> dict[str, OneEvaluation]:
         return {name: agent.evaluate_one(features) for name, agent in self.agents.items()}
 
+    def impulse_evaluator(self):
+        """The network flattened into arrays (`impulse.NetworkEvaluator`), built once."""
+        if self._impulse is None:
+            from .impulse import NetworkEvaluator  # it builds on this module's results
+
+            with gc_paused():
+                self._impulse = NetworkEvaluator(
+                    [self.program.agents[name] for name in self.agents],
+                    self.program.features, self._keys)
+        return self._impulse
+
+    def evaluate_impulse(self, features: Mapping[str, object]):
+        """One impulse through every agent at once, as arrays (`impulse.NetworkImpulse`):
+        the same results as every agent's `evaluate_one`, without a call per agent."""
+        return self.impulse_evaluator()(features)
+
 
 def compile_program(program: Program) -> CompiledNetwork:
-    return CompiledNetwork(program)
+    with gc_paused():
+        return CompiledNetwork(program)
 
 
 def condition_function(condition: ast.Condition, features: dict[str, Feature], logic: str):
@@ -198,14 +267,14 @@ def _emit_agent(agent: Agent, em: Emitter) -> str:
     else:
         stack = (f"({', '.join(acts)},)" if scalar else
                  f"_np.stack([{', '.join(acts)}], axis=1)")
-    activations = em.local(stack)
+    activations = em.local(stack, share=scalar)
     fired = em.local((" or ".join(f"{a} > 0.0" for a in acts) or "False") if scalar
                      else f"({activations} > 0.0).any(axis=1)")
 
     def weighted(verbs: tuple[str, ...], signs: dict[str, float]) -> str:
         terms = [f"{signs[r.verb] * r.amount * r.weight!r} * {a}"
                  for r, a in zip(agent.rules, acts, strict=True) if r.verb in verbs]
-        return em.local(" + ".join(terms)) if terms else em.local(zero)
+        return em.local(" + ".join(terms)) if terms else em.local(zero, share=scalar)
 
     other = agent.otherwise
     sign = {"excite": 1.0, "inhibit": -1.0, "dampen": 1.0}
@@ -214,14 +283,18 @@ def _emit_agent(agent: Agent, em: Emitter) -> str:
     if other.verb in ("excite", "inhibit", "dampen"):
         target = delta if other.verb != "dampen" else dampen
         fallback = f"{sign[other.verb] * other.amount!r}"
-        em.lines.append(f"{target} = {target} if {fired} else {fallback}" if scalar
-                        else f"{target} = _np.where({fired}, {target}, {fallback})")
+        chosen = em.local(f"{target} if {fired} else {fallback}" if scalar
+                          else f"_np.where({fired}, {target}, {fallback})")
+        if other.verb == "dampen":
+            dampen = chosen
+        else:
+            delta = chosen
     level = "None"
     if agent.kind == "sensor":
         num = weighted(("level",), {"level": 1.0})
         den_terms = [f"{r.weight!r} * {a}" for r, a in zip(agent.rules, acts, strict=True)
                      if r.verb == "level"]
-        den = em.local(" + ".join(den_terms) if den_terms else zero)
+        den = em.local(" + ".join(den_terms) if den_terms else zero, share=scalar)
         default = f"{other.amount!r}"
         level = em.local(f"({num} / {den} if {den} > 0.0 else {default})" if scalar else
                          f"_np.where({den} > 0.0, {num} / _np.where({den} > 0.0, {den}, 1.0), "
