@@ -141,7 +141,7 @@ class CompiledNetwork:
             self._slot = [distinct.setdefault(id(a.code), len(distinct))
                           for a in self.agents.values()]
             firsts = {id(a.code): a.agent for a in reversed(self.agents.values())}
-            agents = [firsts[key] for key in distinct]
+            agents = self._distinct = [firsts[key] for key in distinct]
             reads = dict.fromkeys(r for a in agents for r in a.reads)
             self._features = {name: self.program.features[name] for name in reads}
             source = _emit_network(agents, self.program.features, "_evaluate_network")
@@ -159,13 +159,25 @@ class CompiledNetwork:
         function = self._batch_function()
         arrays, n = _prepare(batch, self._features)
         step = chunk or self.CHUNK
-        parts = [function({k: v[i:i + step] for k, v in arrays.items()}, min(step, n - i))
-                 for i in range(0, n, step)] or [function(arrays, 0)]
+        # each structure's results, written chunk by chunk into arrays made once: tables
+        # as rules x impulses (the fast way for the code to write them), seen transposed
+        shapes = [(len(a.rules), len(self.agents[a.name].reflexes)) for a in self._distinct]
+        tables = [(np.empty((r, n)), np.empty((c, n))) for r, c in shapes]
+        columns: list[list[np.ndarray | None]] = [[None, None, None] for _ in shapes]
+        for i in range(0, max(n, 1), step):
+            m = min(step, n - i)
+            part = function({k: v[i:i + m] for k, v in arrays.items()}, m,
+                            [(a[:, i:i + m], c[:, i:i + m]) for a, c in tables])
+            for k, (_, delta, dampen, level, _) in enumerate(part):
+                for j, value in enumerate((delta, dampen, level)):
+                    if value is None:
+                        continue
+                    if columns[k][j] is None:
+                        columns[k][j] = np.empty(n)
+                    columns[k][j][i:i + m] = value
         results = []
-        for k in range(len(parts[0])):
-            pieces = [part[k] for part in parts]
-            fields = [np.concatenate([p[j] for p in pieces]) if pieces[0][j] is not None
-                      else None for j in range(5)]
+        for (acts, changes), (delta, dampen, level) in zip(tables, columns, strict=True):
+            fields = (acts.T, delta, dampen, level, changes.T)
             for array in fields:
                 if array is not None:
                     array.flags.writeable = False
@@ -247,14 +259,18 @@ def _emit_network(agents: list[Agent], features: dict[str, Feature], name: str) 
     that several agents read (`radial_angle is inward`) is computed once for all of them.
     Each agent's statements are the same as in its own function, so the results are too."""
     em = Emitter(NUMPY, features)
-    results = [_emit_agent(agent, em) for agent in agents]
-    return em.source(f"def {name}(f, n):", "(" + "".join(f"({r}), " for r in results) + ")")
+    results = [_emit_agent(agent, em, f"out[{k}]") for k, agent in enumerate(agents)]
+    return em.source(f"def {name}(f, n, out):",
+                     "(" + "".join(f"({r}), " for r in results) + ")")
 
 
-def _emit_agent(agent: Agent, em: Emitter) -> str:
+def _emit_agent(agent: Agent, em: Emitter, out: str | None = None) -> str:
     """The body shared by both dialects: rules, then confidence change, level and reflexes;
-    returns the expression of the agent's results."""
+    returns the expression of the agent's results. `out` (numpy): the expression of a pair
+    of arrays (rules x impulses, reflexes x impulses) that the activations and the changes
+    are written into, rather than into new ones."""
     scalar = em.dialect == SCALAR
+    into = ["", ""] if out is None else [f", out={out}[0]", f", out={out}[1]"]
     acts = []
     for rule in agent.rules:
         value = em.condition(rule.condition, agent.logic)
@@ -264,12 +280,14 @@ def _emit_agent(agent: Agent, em: Emitter) -> str:
     zero = "0.0" if scalar else "_np.zeros(n)"
     if not acts:  # an agent without rules: only its `otherwise` acts ("(,)" is no tuple)
         stack = "()" if scalar else "_np.zeros((n, 0))"
-    else:
+    else:  # (numpy: rules stacked as rows, then seen as columns; twice as fast as axis=1)
         stack = (f"({', '.join(acts)},)" if scalar else
-                 f"_np.stack([{', '.join(acts)}], axis=1)")
+                 f"_np.stack([{', '.join(acts)}]{into[0]}).T")
     activations = em.local(stack, share=scalar)
-    fired = em.local((" or ".join(f"{a} > 0.0" for a in acts) or "False") if scalar
-                     else f"({activations} > 0.0).any(axis=1)")
+    if scalar:
+        fired = em.local(" or ".join(f"{a} > 0.0" for a in acts) or "False")
+    else:  # an `|` per rule: a tenth of `(activations > 0.0).any(axis=1)`
+        fired = em.local(" | ".join(f"({a} > 0.0)" for a in acts) or "_np.zeros(n, dtype=bool)")
 
     def weighted(verbs: tuple[str, ...], signs: dict[str, float]) -> str:
         terms = [f"{signs[r.verb] * r.amount * r.weight!r} * {a}"
@@ -317,6 +335,6 @@ def _emit_agent(agent: Agent, em: Emitter) -> str:
     if scalar:
         change_tuple = f"({', '.join(changes)},)" if changes else "()"
     else:
-        change_tuple = (f"_np.stack([{', '.join(changes)}], axis=1)" if changes
+        change_tuple = (f"_np.stack([{', '.join(changes)}]{into[1]}).T" if changes
                         else "_np.zeros((n, 0))")
     return f"{activations}, {delta}, {dampen}, {level}, {change_tuple}"
