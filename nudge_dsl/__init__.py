@@ -27,6 +27,7 @@ from .diagnostics import (
     point_span,
 )
 from .gc_pause import gc_paused
+from .impulse import NetworkImpulse
 from .inputs import Provided
 from .lint import lint
 from .loader import expand, load
@@ -34,7 +35,8 @@ from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
 
 __all__ = [
     "CODES", "Agent", "CheckResult", "CheckedRule", "CompiledAgent", "CompiledNetwork",
-    "Diagnostic", "Evaluation", "Feature", "FuzzySet", "NudgeError", "OneEvaluation",
+    "Diagnostic", "Evaluation", "Feature", "FuzzySet", "NetworkImpulse", "NudgeError",
+    "OneEvaluation",
     "Parameter", "Program", "Provided", "RuleCheckError", "RuleSyntaxError", "Severity",
     "check_paths",
     "compile_program", "load_program",

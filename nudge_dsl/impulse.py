@@ -91,6 +91,36 @@ class _Folds:
         return acc[self.inverse]
 
 
+class _WeightedSums:
+    """Per agent, c1 * a1 + c2 * a2 + ... over its terms in rule order, as the generated code
+    adds them: agents sorted by their number of terms, term j of all that have one is one
+    gather, one product and one in-place sum over a slice; agents without terms get 0.0."""
+
+    def __init__(self, groups: list[list[tuple[int, float]]]):
+        self.size = len(groups)
+        having = np.array([i for i, g in enumerate(groups) if g], dtype=np.intp)
+        counts = np.array([len(groups[i]) for i in having], dtype=np.intp)
+        order = np.argsort(-counts, kind="stable")
+        self.slots = having[order]  # acc[m] is agent slots[m]'s sum
+        counts = counts[order]
+        self.steps: list[tuple[int, np.ndarray, np.ndarray]] = []
+        for j in range(int(counts.max(initial=0))):
+            k = int(np.count_nonzero(counts > j))
+            terms = [groups[agent][j] for agent in self.slots[:k]]
+            self.steps.append((k, np.array([t[0] for t in terms], dtype=np.intp),
+                               np.array([t[1] for t in terms], dtype=float)))
+
+    def __call__(self, acts: np.ndarray) -> np.ndarray:
+        out = np.zeros(self.size)
+        if self.steps:
+            _, rules, coefs = self.steps[0]
+            acc = coefs * acts[rules]
+            for k, rules, coefs in self.steps[1:]:
+                acc[:k] += coefs * acts[rules]
+            out[self.slots] = acc
+        return out
+
+
 class NetworkEvaluator:
     """The flattened network; `__call__(features)` is one impulse through every agent."""
 
@@ -202,17 +232,13 @@ class NetworkEvaluator:
         self._starts = self.rule_offsets[:-1][self._has_rules]
 
         # confidence change, dampening, level: terms in rule order, per agent
-        def terms(verbs: tuple[str, ...], coefficient) -> tuple[_Folds, np.ndarray]:
-            groups, coefs = [], []
+        def terms(verbs: tuple[str, ...], coefficient) -> _WeightedSums:
+            """Sums over the distinct rules' values (`pair`): a small array to gather from."""
+            groups = []
             for agent, offset in zip(agents, self.rule_offsets, strict=False):
-                group = []
-                for j, rule in enumerate(agent.rules):
-                    if rule.verb in verbs:
-                        group.append(len(coefs))
-                        coefs.append((int(offset) + j, coefficient(rule)))
-                groups.append(group)
-            rule_of = np.array([c[0] for c in coefs], dtype=np.intp)
-            return _Folds(groups), (rule_of, np.array([c[1] for c in coefs], dtype=float))
+                groups.append([(int(rule_pair[int(offset) + j]), coefficient(rule))
+                               for j, rule in enumerate(agent.rules) if rule.verb in verbs])
+            return _WeightedSums(groups)
 
         self._delta = terms(("excite", "inhibit"), lambda r: _SIGN[r.verb] * r.amount * r.weight)
         self._dampen = terms(("dampen",), lambda r: _SIGN[r.verb] * r.amount * r.weight)
@@ -245,7 +271,7 @@ class NetworkEvaluator:
             change_counts.append(mine)
         self.change_offsets = np.cumsum([0] + change_counts, dtype=np.intp)
         columns = list(zip(*reflex_rows, strict=True)) if reflex_rows else [()] * 7
-        self._reflex_rule = np.array(columns[0], dtype=np.intp)
+        self._reflex_pair = rule_pair[np.array(columns[0], dtype=np.intp)]
         self._reflex_cut = np.array(columns[1], dtype=float)
         self._reflex_scaled = np.array(columns[2], dtype=bool)
         self._reflex_x = np.array(columns[3], dtype=np.intp)
@@ -278,11 +304,11 @@ class NetworkEvaluator:
         fired = np.zeros(len(self.names), dtype=bool)
         if len(self._starts):
             fired[self._has_rules] = np.maximum.reduceat(acts, self._starts) > 0.0
-        delta = self._sum(self._delta, acts)
+        delta = self._delta(pair)
         delta = np.where(self._delta_other & ~fired, self._fallback, delta)
-        dampen = self._sum(self._dampen, acts)
+        dampen = self._dampen(pair)
         dampen = np.where(self._dampen_other & ~fired, self._fallback, dampen)
-        num, den = self._sum(self._num, acts), self._sum(self._den, acts)
+        num, den = self._num(pair), self._den(pair)
         positive = den > 0.0
         level = np.where(positive, num / np.where(positive, den, 1.0), self._level_default)
         level = np.where(self.sensor, level, np.nan)
@@ -290,14 +316,9 @@ class NetworkEvaluator:
         if self._any_scaled:
             amount = np.where(self._reflex_scaled, self._reflex_by * v[self._reflex_x], amount)
         amount = np.minimum(np.maximum(amount, self._reflex_low), self._reflex_high)
-        changes = np.where(acts[self._reflex_rule] >= self._reflex_cut, amount, 0.0)
+        changes = np.where(pair[self._reflex_pair] >= self._reflex_cut, amount, 0.0)
         return NetworkImpulse(self.names, self.index, self.labels, acts, self.rule_offsets,
                               delta, dampen, level, self.sensor, changes, self.change_offsets)
-
-    @staticmethod
-    def _sum(terms: tuple[_Folds, tuple[np.ndarray, np.ndarray]], acts: np.ndarray):
-        folds, (rule_of, coefs) = terms
-        return folds.fold(coefs * acts[rule_of], np.add)
 
 
 def _probabilistic_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
