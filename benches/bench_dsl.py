@@ -4,6 +4,7 @@ Figures are printed as times and as ratios against baselines measured in the sam
 the machines are shared and noisy:
 - one impulse: against a hand-written plain-Python function of one rule (a shoulder, a
   triangle on a circular angle and a minimum), the least any interpreter could do per rule;
+  and the network's array evaluation (`evaluate_impulse`) against agent by agent;
 - batch: against the same rule written directly in numpy over the same 100,000 impulses,
   and against the network evaluated agent by agent (each its own function, unchunked).
 
@@ -96,6 +97,15 @@ def main() -> None:
     print(f"  baseline, one hand-written rule in Python: {t_base_one * 1e6:.2f} us; "
           f"network / baseline = {t_one / t_base_one:.1f} "
           f"(per rule: {t_one / rules / t_base_one:.2f})")
+
+    def network_arrays():
+        for _ in range(calls):
+            network.evaluate_impulse(one)
+
+    t_arrays = best_of(args.repeat, network_arrays) / calls
+    print(f"  the same as arrays, every agent at once (`evaluate_impulse`): "
+          f"{t_arrays * 1e6:.1f} us; arrays / agent by agent = {t_arrays / t_one:.2f} "
+          f"(pays off from a few hundred agents: benches/bench_scale.py)")
 
     t_batch = best_of(args.repeat, network.evaluate, batch)
     t_base_batch = best_of(args.repeat, one_rule_numpy, batch)
