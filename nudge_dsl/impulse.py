@@ -15,7 +15,10 @@ agent by agent. Here the network is flattened once into index arrays:
   step is one slice), then `otherwise` and the reflexes.
 
 Every step is the operation the generated scalar code does, on the same floats, so the
-results equal `evaluate_one`'s (tests/dsl/test_dsl_impulse.py).
+results equal `evaluate_one`'s, signed zeros and infinite inputs included
+(tests/dsl/test_dsl_impulse.py). One case differs: an infinite value of a circular feature
+makes a gaussian set's membership NaN, and Python's `min`/`max` then depend on the order of
+their operands while numpy's propagate the NaN.
 """
 
 from __future__ import annotations

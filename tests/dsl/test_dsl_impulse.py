@@ -3,6 +3,7 @@ every agent's own generated function (`evaluate_one`): the same floats, exactly.
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -85,7 +86,8 @@ def assert_same(network, features) -> None:
     assert set(together.names) == set(network.agents)
     for name, agent in network.agents.items():
         alone, mine = agent.evaluate_one(features), together[name]
-        assert mine == alone, (name, features)  # the same floats (dataclass equality)
+        assert mine == alone, (name, features)
+        assert repr(mine) == repr(alone)  # the same floats to the bit: -0.0 is not 0.0
         assert all(type(a) is float for a in mine.activations)
 
 
@@ -106,6 +108,17 @@ def test_every_language_feature_equals_agent_by_agent(tmp_path: Path):
     # the random impulses reached every rule kind and every fallback
     assert {"s_product", "s_minmax", "p", "z", "s_product otherwise", "s_minmax otherwise",
             "p otherwise", "p 0", "p 1", "p 2"} <= fired
+
+
+def test_edge_values_equal_agent_by_agent(tmp_path: Path):
+    """Infinities, signed zeros, NaN, None and an unknown category, in every combination."""
+    path = tmp_path / "every.nudge"
+    path.write_text(EVERY)
+    network = compile_program(load_program([path]))
+    values = [math.inf, -math.inf, 0.0, -0.0, 1.0, math.nan, None]
+    for x, push, a in itertools.product(values, values, values):
+        for spot in ("corner", "side", None, "elsewhere"):
+            assert_same(network, {"x": x, "push": push, "a": a, "spot": spot})
 
 
 def test_hand_worked_values_through_the_network(tmp_path: Path):
