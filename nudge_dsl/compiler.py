@@ -57,21 +57,32 @@ class OneEvaluation:
 class AgentCode:
     """An agent's two generated functions. Agents of one network with the same structure
     (`structure.agent_key`: copies under new names) share one: generating and compiling the
-    code is most of a compile. The batch function is made at its first use: the network's
-    batch path (`CompiledNetwork.evaluate`) does not need it."""
+    code is most of a compile. Each function is made at its first use: the network's own
+    paths (`evaluate_impulse`, `evaluate`) need neither, and 10,000 distinct agents take
+    seconds to generate and compile."""
 
     def __init__(self, agent: Agent, features: dict[str, Feature]):
         self._agent, self._features = agent, features
-        self.scalar_source = _emit(agent, features, SCALAR, "_evaluate_one")
-        self.one = _function(self.scalar_source, "_evaluate_one", agent.name)
-        self._batch = None
-        self._numpy_source = None
+        self._one = self._batch = None
+        self._scalar_source = self._numpy_source = None
+
+    @property
+    def scalar_source(self) -> str:
+        if self._scalar_source is None:
+            self._scalar_source = _emit(self._agent, self._features, SCALAR, "_evaluate_one")
+        return self._scalar_source
 
     @property
     def numpy_source(self) -> str:
         if self._numpy_source is None:
             self._numpy_source = _emit(self._agent, self._features, NUMPY, "_evaluate_batch")
         return self._numpy_source
+
+    @property
+    def one(self):
+        if self._one is None:
+            self._one = _function(self.scalar_source, "_evaluate_one", self._agent.name)
+        return self._one
 
     @property
     def batch(self):
@@ -97,7 +108,11 @@ class CompiledAgent:
         self._features = {name: features[name] for name in agent.reads}
         self.reads = agent.reads
         self.code = code if code is not None else AgentCode(agent, features)
+        self._one = self._first_one  # the generated function, once made
+
+    def _first_one(self, features):
         self._one = self.code.one
+        return self._one(features)
 
     @property
     def source(self) -> str:
