@@ -70,8 +70,9 @@ class NetworkImpulse:
 
 
 class _Folds:
-    """Sums of terms in a fixed order per slot (an agent, or a product node): term j of every
-    slot that has one is added in one slice, slots sorted by their number of terms."""
+    """Left folds in the written order, one per node (the product logic's `and` and `or`,
+    whose floats depend on the order): nodes sorted by their number of operands, operand j
+    of every node that has one is combined in one slice."""
 
     def __init__(self, groups: list[list[int]]):
         counts = np.array([len(g) for g in groups], dtype=np.intp)
