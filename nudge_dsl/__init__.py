@@ -26,6 +26,8 @@ from .diagnostics import (
     Severity,
     point_span,
 )
+from .gc_pause import gc_paused
+from .impulse import NetworkImpulse
 from .inputs import Provided
 from .lint import lint
 from .loader import expand, load
@@ -33,7 +35,8 @@ from .model import Agent, CheckedRule, Feature, FuzzySet, Parameter, Program
 
 __all__ = [
     "CODES", "Agent", "CheckResult", "CheckedRule", "CompiledAgent", "CompiledNetwork",
-    "Diagnostic", "Evaluation", "Feature", "FuzzySet", "NudgeError", "OneEvaluation",
+    "Diagnostic", "Evaluation", "Feature", "FuzzySet", "NetworkImpulse", "NudgeError",
+    "OneEvaluation",
     "Parameter", "Program", "Provided", "RuleCheckError", "RuleSyntaxError", "Severity",
     "check_paths",
     "compile_program", "load_program",
@@ -65,7 +68,12 @@ def check_paths(paths: Iterable[str | Path], *, warnings: bool = True,
     `provided`: what the runtime writes for rules (else features nothing provides are not
     sought). `overlay`: text by absolute path that stands for a file (an editor's buffer).
     """
-    paths = [Path(p) for p in paths]
+    with gc_paused():
+        return _check_paths([Path(p) for p in paths], warnings, roots, provided, overlay)
+
+
+def _check_paths(paths: list[Path], warnings: bool, roots: Iterable[Path],
+                 provided: Provided | None, overlay: dict[Path, str] | None) -> CheckResult:
     loaded = load(paths, roots=roots, overlay=overlay)
     if not loaded.sources and not loaded.diagnostics:  # an empty folder: nothing at all
         where = paths[0] if paths else Path(".")
