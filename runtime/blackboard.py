@@ -28,6 +28,11 @@ class Entry(NamedTuple):
     writer: str
 
 
+# Builds an Entry without the Python-level `__new__` that NamedTuple generates: the same
+# object, for a third of the cost, on the path of every write (several per simulated ms).
+_new_entry = tuple.__new__
+
+
 class UndeclaredKeyError(KeyError):
     """An agent touched a key it did not register; the message lists what it did register."""
 
@@ -120,7 +125,8 @@ class Client:
     def set(self, key: str, value: Any) -> None:
         if key not in self.writes:
             self._check(key, writing=True)
-        self.board.store.put(Entry(key, value, self.board.now(), self.name))
+        board = self.board
+        board.store.put(_new_entry(Entry, (key, value, board.now(), self.name)))
 
     def clear(self, key: str) -> None:
         self._check(key, writing=True)

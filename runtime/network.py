@@ -9,6 +9,7 @@ Onika reconfiguration) by name or from a rule file.
 
 from __future__ import annotations
 
+import functools
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -50,7 +51,10 @@ class Network:
         self.rates = rates
         self.events = on_event
         self.scheduler = Scheduler(jitter=jitter, seed=seed, on_error=self._fault)
-        self.board = Blackboard(clock=lambda: self.scheduler.now, on_event=self._event)
+        # The scheduler's clock, read on every write: getattr through a partial runs in C,
+        # without the Python frame a lambda costs.
+        self.board = Blackboard(clock=functools.partial(getattr, self.scheduler, "now"),
+                                on_event=self._event)
         self.agents: dict[str, AgentShell] = {}
         compiled = compile_program(program)
         for name in sorted(compiled.agents):

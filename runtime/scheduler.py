@@ -23,7 +23,7 @@ import numpy as np
 TaskFn = Callable[[float], None]
 
 
-@dataclass
+@dataclass(eq=False)
 class Task:
     name: str
     period: float  # [s]
@@ -31,6 +31,7 @@ class Task:
     phase: float = 0.0  # [s] first activation
     runs: int = 0
     _next: float = field(default=0.0, repr=False)
+    _removed: bool = field(default=False, repr=False)
 
 
 class Scheduler:
@@ -43,7 +44,8 @@ class Scheduler:
         self.now = 0.0
         self._rng = np.random.default_rng(seed)
         self._tasks: dict[str, Task] = {}
-        self._heap: list[tuple[float, int, str]] = []
+        # (due time, order added, task): the order breaks ties, so tasks are never compared
+        self._heap: list[tuple[float, int, Task]] = []
         self._order = itertools.count()
 
     @property
@@ -58,12 +60,14 @@ class Scheduler:
         task = Task(name, period, fn, phase)
         task._next = max(self.now, phase)
         self._tasks[name] = task
-        heapq.heappush(self._heap, (task._next, next(self._order), name))
+        heapq.heappush(self._heap, (task._next, next(self._order), task))
         return task
 
     def remove(self, name: str) -> None:
         """Stop a task; its pending activation is dropped lazily."""
-        self._tasks.pop(name, None)
+        task = self._tasks.pop(name, None)
+        if task is not None:
+            task._removed = True
 
     def _step_period(self, task: Task) -> float:
         if self.jitter == 0.0:
@@ -77,16 +81,17 @@ class Scheduler:
 
     def run_until(self, t_end: float) -> None:
         """Run every activation due at or before `t_end`, in time order."""
-        heap, tasks, order = self._heap, self._tasks, self._order
+        heap, order, jittered = self._heap, self._order, self.jitter != 0.0
         limit = t_end + 1e-12
         # The hot loop of every run (several thousand activations per simulated second):
         # the due entry is left at the top while it runs and then replaced in one sift. A
         # task added meanwhile is due no earlier and has a later order, so it sorts after it.
+        # The heap holds the task itself, so a removed one is known by its flag, not by a
+        # lookup of its name.
         while heap and heap[0][0] <= limit:
-            t, _, name = heap[0]
-            task = tasks.get(name)
-            if task is None or task._next != t:
-                heapq.heappop(heap)  # removed, or replaced by a task of the same name
+            t, _, task = heap[0]
+            if task._removed:
+                heapq.heappop(heap)
                 continue
             self.now = t
             try:
@@ -96,9 +101,9 @@ class Scheduler:
                     raise
                 self.on_error(task, t, error)
             task.runs += 1
-            if tasks.get(name) is task:
-                task._next = t + (task.period if self.jitter == 0.0 else self._step_period(task))
-                heapq.heapreplace(heap, (task._next, next(order), name))
-            else:
+            if task._removed:
                 heapq.heappop(heap)
+            else:
+                task._next = t + (self._step_period(task) if jittered else task.period)
+                heapq.heapreplace(heap, (task._next, next(order), task))
         self.now = max(self.now, t_end)

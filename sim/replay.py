@@ -298,19 +298,20 @@ def _run_until(network: Network, end: float, progress: Callable[[float], None] |
 
 
 def _sampler(network: Network, plant, agents: list[str], parameters: tuple[str, ...]):
-    param_keys = [keys.param(name) for name in parameters]
+    # The blackboard columns after the fixed ones, read straight from the store (what
+    # `network.value` does, without its call per cell: this runs at 100 Hz, 20-odd cells).
+    board_keys = (keys.SHAPE, *(keys.param(name) for name in parameters),
+                  *(keys.confidence(a) for a in agents), keys.RUNNER_UP_CONFIDENCE)
+    entry_of = network.board.store.get
 
     def sample(t: float) -> list | None:
-        if network.value(keys.REFERENCE) is None:
+        if entry_of(keys.REFERENCE) is None:
             return None  # nothing has moved yet
         wrench = network.value(keys.WRENCH)
         fx, fz = (float(wrench[0]), float(wrench[1])) if wrench is not None else (None, None)
         row = [round(t, 6), float(plant.position[0]), float(plant.position[1]),
-               float(plant.reference[0]), float(plant.reference[1]), fx, fz,
-               network.value(keys.SHAPE)]
-        row += [network.value(k) for k in param_keys]
-        row += [network.value(keys.confidence(a)) for a in agents]
-        row.append(network.value(keys.RUNNER_UP_CONFIDENCE))
+               float(plant.reference[0]), float(plant.reference[1]), fx, fz]
+        row += [None if (entry := entry_of(k)) is None else entry.value for k in board_keys]
         return row
 
     return sample
