@@ -10,7 +10,7 @@ signal, not the script.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -57,8 +57,7 @@ class KinematicBackend:
         self.velocity = (0.0, 0.0)
         self.applied = (0.0, 0.0)  # the operator's force now [N], for the trace
         self.reference = (0.0, 0.0)
-        self._noise_block: list[list[float]] = []
-        self._noise_at = 0
+        self._noise = _noise_pairs(self.rng, noise) if noise else None
         # What the wrist sensor's maker would state, for preprocessing's health check.
         self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
         self.faults = SensorFaults(faults, self.sensor_spec) if faults else None
@@ -86,8 +85,8 @@ class KinematicBackend:
         self.position = (rx + dx, rz + dz)
         self.velocity = (rvx + ux, rvz + uz)
         self.applied = (fx, fz)
-        if self.noise:
-            nx, nz = self._next_noise()
+        if self._noise is not None:
+            nx, nz = next(self._noise)
             fx, fz = fx + nx, fz + nz
         self.client.set(keys.EE_POSITION, self.position)
         self.client.set(keys.EE_VELOCITY, self.velocity)
@@ -95,11 +94,10 @@ class KinematicBackend:
         if reading is not None:  # None: a dropout, nothing published
             self.client.set(keys.WRENCH, reading)
 
-    def _next_noise(self) -> tuple[float, float]:
-        """Sensor noise drawn a block at a time: the same numbers as one draw per tick."""
-        if self._noise_at >= len(self._noise_block):
-            self._noise_block = self.rng.normal(0.0, self.noise, (NOISE_BLOCK, 2)).tolist()
-            self._noise_at = 0
-        pair = self._noise_block[self._noise_at]
-        self._noise_at += 1
-        return pair[0], pair[1]
+
+def _noise_pairs(rng: np.random.Generator, sd: float) -> Iterator[list[float]]:
+    """Sensor noise, one [x, z] pair per reading, drawn NOISE_BLOCK pairs at a time: the
+    same numbers as one draw per reading (numpy's normal fills a block in the order of
+    single draws), for a fraction of the per-call cost."""
+    while True:
+        yield from rng.normal(0.0, sd, (NOISE_BLOCK, 2)).tolist()

@@ -49,6 +49,7 @@ class ScriptedOperator:
         self._next_timed = 0
         self.waiting = [p for p in self.pending if p.start is None]  # near: watching
         self.fired: list[tuple[int, float]] = []  # (impulse number, start time)
+        self._quiet_until = -math.inf  # [s] before this, surely no force and no trigger
 
     def force(self, t: float, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """The operator's force at time t [N], given the tool's state in path coordinates."""
@@ -58,7 +59,10 @@ class ScriptedOperator:
     def force_xz(self, t: float, px: float, pz: float, vx: float, vz: float
                  ) -> tuple[float, float]:
         """`force` in plain floats, for the 1 kHz plants. Impulses that have ended are dropped,
-        so the cost is that of the impulses still to come or under way."""
+        so the cost is that of the impulses still to come or under way; and while none is
+        under way and none can start (see `_quiet`), a call is one comparison."""
+        if t < self._quiet_until:
+            return 0.0, 0.0
         fx = fz = 0.0
         done = False
         timed = self._timed
@@ -82,7 +86,20 @@ class ScriptedOperator:
         if done:
             self.waiting = [item for item in self.waiting if item.start is None
                             or (t - item.start) <= item.spec.duration]
+        self._quiet_until = self._quiet()
         return fx, fz
+
+    def _quiet(self) -> float:
+        """[s] the time before which `force_xz` would add nothing and start nothing: the next
+        timed impulse's start, and each watching impulse's `after` (one with no `after`, or
+        one under way, can act at any step: then -inf)."""
+        quiet = self._timed[self._next_timed].start if self._next_timed < len(self._timed) \
+            else math.inf
+        for item in self.waiting:
+            if item.start is not None or item.spec.after is None:
+                return -math.inf
+            quiet = min(quiet, item.spec.after)
+        return quiet
 
     def applied(self, t: float) -> tuple[float, float]:
         """The force the fired impulses gave at time t [N], at any time after the fact (for
