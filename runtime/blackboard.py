@@ -53,9 +53,9 @@ class InProcessStore:
     def __init__(self) -> None:
         self._entries: dict[str, Entry] = {}
         self.generation = 0  # changes when the set of keys changes, so listings can be cached
-
-    def get(self, key: str) -> Entry | None:
-        return self._entries.get(key)
+        # `get(key) -> Entry | None` is the dictionary's own: every read of every agent comes
+        # here (thousands a simulated second), and a method around it would add a frame each.
+        self.get = self._entries.get
 
     def put(self, entry: Entry) -> None:
         if entry.key not in self._entries:
@@ -87,6 +87,7 @@ class Client:
         self._read_prefixes = tuple(k[:-1] for k in self._readable if k.endswith("*"))
         self._write_prefixes = tuple(k[:-1] for k in self.writes if k.endswith("*"))
         self._family_cache: dict[str, tuple[int, list[str]]] = {}
+        self._lookup = board.store.get  # the store's read, bound once: reads are the hot path
 
     def _check(self, key: str, writing: bool) -> None:
         if key in (self.writes if writing else self._readable):
@@ -102,13 +103,13 @@ class Client:
     def get(self, key: str, default: Any = None) -> Any:
         if key not in self._readable:  # inlined fast path of _check: this runs at 1 kHz
             self._check(key, writing=False)
-        entry = self.board.store.get(key)
+        entry = self._lookup(key)
         return default if entry is None else entry.value
 
     def entry(self, key: str) -> Entry | None:
         if key not in self._readable:
             self._check(key, writing=False)
-        return self.board.store.get(key)
+        return self._lookup(key)
 
     def keys(self, prefix: str) -> list[str]:
         """Keys present now under a registered family prefix (`request.`), sorted."""

@@ -114,24 +114,29 @@ class SensorHealth:
         return change
 
     def _classify(self, reading: Sequence[float], written: float) -> tuple[str | None, float]:
-        """The fault a fresh sample shows and when it began; tracks repeats for `stuck`."""
-        values = [float(v) for v in reading]
-        if len(values) != len(self._last):
-            self._last, self._same_since = [math.nan] * len(values), [written] * len(values)
+        """The fault a fresh sample shows and when it began; tracks repeats for `stuck`.
+        Run on every reading (500 Hz): a good component costs one chained comparison,
+        which NaN, an infinity and a saturated value all fail."""
+        n = len(reading)
+        if n != len(self._last):
+            self._last, self._same_since = [math.nan] * n, [written] * n
+        last, same_since = self._last, self._same_since
         nan = inf = saturated = False
         stuck_since = math.inf
         limit = self.sensor.range
-        for i, v in enumerate(values):
-            if v != v:
-                nan = True
-            elif v in (math.inf, -math.inf):
-                inf = True
-            elif abs(v) >= limit:
-                saturated = True
-            if v != self._last[i]:  # NaN never equals: a NaN is never "stuck"
-                self._last[i], self._same_since[i] = v, written
-            elif written - self._same_since[i] > self.stuck_time:
-                stuck_since = min(stuck_since, self._same_since[i])
+        for i, v in enumerate(reading):
+            v = float(v)
+            if not -limit < v < limit:
+                if v != v:
+                    nan = True
+                elif v in (math.inf, -math.inf):
+                    inf = True
+                else:
+                    saturated = True
+            if v != last[i]:  # NaN never equals: a NaN is never "stuck"
+                last[i], same_since[i] = v, written
+            elif written - same_since[i] > self.stuck_time:
+                stuck_since = min(stuck_since, same_since[i])
         if nan or inf or saturated:  # by priority; `update` keeps `since` while it lasts
             return "nan" if nan else "inf" if inf else "saturated", written
         if self.noisy and stuck_since < math.inf:

@@ -63,6 +63,8 @@ class CartTrajAgent:
         for key in self.client.keys(keys.REQUEST):
             requests: ChangeRequests = self.client.get(key)
             last = self._seen.get(key, 0)
+            if not requests.changes or requests.changes[-1].seq == last:
+                continue  # seen to the end already (seq grows along `changes`): most ticks
             for change in requests.changes:
                 if change.seq > last:
                     changed |= self._apply(t, requests.agent, change)
@@ -126,27 +128,30 @@ class PreprocessingAgent:
         self.health = SensorHealth(spec)
 
     def tick(self, t: float) -> None:
-        entry = self.client.entry(self.source_key)
+        client, health = self.client, self.health  # locals: this runs at the sensor's rate
+        entry = client.entry(self.source_key)
         if entry is None:
             return  # a sensor that never published: nothing to detect, nothing to check
-        if self.client.get(keys.HALT):  # the plant's protective stop, faults or not
+        if client.get(keys.HALT):  # the plant's protective stop, faults or not
             self._halted_at = t
-        for change in self.health.update(t, entry.value, entry.t):
+        for change in health.update(t, entry.value, entry.t):
             self._log(change)
-        if self.health.fault is not None:
+        if health.fault is not None:
             return  # no impulse from a faulty reading
         reading = entry.value
-        position = self.client.get(keys.EE_POSITION)
-        path = self.client.get(keys.PATH)
+        position = client.get(keys.EE_POSITION)
+        path = client.get(keys.PATH)
         if position is None or path is None:
             return
-        velocity = self.client.get(keys.EE_VELOCITY)
+        velocity = client.get(keys.EE_VELOCITY)
         impulse = self.pre.update(t, reading, position,
                                   velocity if velocity is not None else np.zeros(2), path)
         if impulse is None:
-            short = self.pre.detector.take_short()
-            if short is not None and short.peak >= BLOW_FORCE:
-                self._blow(short.t_start, short.t_end, short.point, short.peak, "too short")
+            if self.pre.detector.short is not None:  # rare: a push too short to be a nudge
+                short = self.pre.detector.take_short()
+                if short.peak >= BLOW_FORCE:
+                    self._blow(short.t_start, short.t_end, short.point, short.peak,
+                               "too short")
             return
         if self._halted_at >= impulse.t_start:  # the arm stopped protectively: no nudge
             self._blow(impulse.t_start, impulse.t_end, impulse.point, impulse.peak,
