@@ -44,6 +44,8 @@ class KinematicBackend:
         self.dt = dt
         self.substeps = substeps
         self.period = dt * substeps
+        # [s] how long before a tick's time each of its substeps ends (the last at the tick)
+        self._substep_offsets = tuple(step * dt for step in range(substeps - 1, -1, -1))
         self.operator = operator
         self.mass, self.stiffness = mass, stiffness
         self.damping = damping_ratio * 2.0 * math.sqrt(stiffness * mass)  # [N s/m]
@@ -72,8 +74,8 @@ class KinematicBackend:
         ux, uz = self._deflection_rate
         dt, m, b, k = self.dt, self.mass, self.damping, self.stiffness
         force_xz = self.operator.force_xz
-        for step in range(self.substeps - 1, -1, -1):
-            ts = t - step * dt
+        for before in self._substep_offsets:
+            ts = t - before
             (rx, rz), (rvx, rvz), _ = reference_at(entry, ts)
             fx, fz = force_xz(ts, rx + dx, rz + dz, rvx + ux, rvz + uz)
             ux += (fx - b * ux - k * dx) / m * dt

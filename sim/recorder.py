@@ -80,7 +80,7 @@ class TraceRecorder:
             return
         self.count += 1
         if self.sink is not None:
-            self.sink(",".join(map(_cell, row)) + "\n")
+            self.sink(_line(row) + "\n")
         else:
             self.rows.append(row)
 
@@ -89,8 +89,15 @@ class TraceRecorder:
             raise RuntimeError("a streamed trace keeps no rows: read the run's trace.csv")
         lines = [",".join(self.columns)]
         for row in self.rows:
-            lines.append(",".join(map(_cell, row)))
+            lines.append(_line(row))
         return "\n".join(lines) + "\n"
+
+
+def _line(row: list) -> str:
+    """One row of the trace, its cells joined. A finite float, most cells, is its `repr`
+    right here (what `_cell` gives it), without a call of `_cell` per cell."""
+    isfinite = math.isfinite
+    return ",".join([repr(v) if type(v) is float and isfinite(v) else _cell(v) for v in row])
 
 
 def _cell(value) -> str:
@@ -98,8 +105,6 @@ def _cell(value) -> str:
     float, `0.0` never `0` (a reader that infers column types sees floats), in the shortest
     digits that read back to the same float (so `t` keeps its 0.01 s steps at any length of
     run): `repr` of a Python float, which is also deterministic."""
-    if type(value) is float:  # most cells, 2,000 a simulated second: the checks below, short
-        return repr(value) if math.isfinite(value) else ""
     if value is None or isinstance(value, str):
         return value or ""
     if isinstance(value, bool):
