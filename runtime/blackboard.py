@@ -87,7 +87,8 @@ class Client:
         self._read_prefixes = tuple(k[:-1] for k in self._readable if k.endswith("*"))
         self._write_prefixes = tuple(k[:-1] for k in self.writes if k.endswith("*"))
         self._family_cache: dict[str, tuple[int, list[str]]] = {}
-        self._lookup = board.store.get  # the store's read, bound once: reads are the hot path
+        # The store's read and write and the clock, bound once: the hot path of every agent
+        self._lookup, self._put, self._now = board.store.get, board.store.put, board.now
 
     def _check(self, key: str, writing: bool) -> None:
         if key in (self.writes if writing else self._readable):
@@ -126,8 +127,7 @@ class Client:
     def set(self, key: str, value: Any) -> None:
         if key not in self.writes:
             self._check(key, writing=True)
-        board = self.board
-        board.store.put(_new_entry(Entry, (key, value, board.now(), self.name)))
+        self._put(_new_entry(Entry, (key, value, self._now(), self.name)))
 
     def clear(self, key: str) -> None:
         self._check(key, writing=True)

@@ -90,11 +90,12 @@ class KinematicBackend:
         if self._noise is not None:
             nx, nz = next(self._noise)
             fx, fz = fx + nx, fz + nz
-        self.client.set(keys.EE_POSITION, self.position)
-        self.client.set(keys.EE_VELOCITY, self.velocity)
+        publish = self.client.set
+        publish(keys.EE_POSITION, self.position)
+        publish(keys.EE_VELOCITY, self.velocity)
         reading = (fx, fz) if self.faults is None else self.faults.reading(t, (fx, fz))
         if reading is not None:  # None: a dropout, nothing published
-            self.client.set(keys.WRENCH, reading)
+            publish(keys.WRENCH, reading)
 
 
 def _noise_pairs(rng: np.random.Generator, sd: float) -> Iterator[list[float]]:
