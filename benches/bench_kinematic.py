@@ -64,16 +64,17 @@ def bare_step_us(steps: int = 20_000, repeat: int = 3) -> float:
     return best / steps * 1e6
 
 
-def timed_run(script: Script, base: Path) -> tuple[float, float]:
-    """(whole, loop) wall seconds of one `run_script` on the kinematic plant. The loop is
-    timed by wrapping `replay._run_until`, the one call of `run_script` that runs it."""
+def timed_run(script: Script, base: Path) -> tuple[float, float, float]:
+    """(whole, loop, loop's processor time) seconds of one `run_script` on the kinematic
+    plant. The loop is timed by wrapping `replay._run_until`, the one call of `run_script`
+    that runs it."""
     loop = []
     inner = replay._run_until
 
     def timed(network, end, progress):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         inner(network, end, progress)
-        loop.append(time.perf_counter() - t0)
+        loop.append((time.perf_counter() - t0, time.process_time() - c0))
 
     replay._run_until = timed
     try:
@@ -87,15 +88,16 @@ def timed_run(script: Script, base: Path) -> tuple[float, float]:
         replay._run_until = inner
     if result.error or result.fault:
         raise SystemExit(f"{script.source}: the run stopped: {result.error or result.fault}")
-    return whole, loop[0]
+    return whole, *loop[0]
 
 
-def best_run(script: Script, base: Path, repeat: int) -> tuple[float, float]:
+def best_run(script: Script, base: Path, repeat: int) -> tuple[float, float, float]:
     runs = [timed_run(script, base) for _ in range(repeat)]
-    return min(r[0] for r in runs), min(r[1] for r in runs)
+    return tuple(min(r[i] for r in runs) for i in range(3))
 
 
-def report(name: str, duration: float, whole: float, loop: float, bare_us: float) -> None:
+def report(name: str, duration: float, whole: float, loop: float, cpu: float,
+           bare_us: float) -> None:
     per_ms = loop / (duration * 1e3) * 1e6  # [us] of loop per simulated millisecond
     print(f"{name}: {duration:g} s simulated")
     print(f"  loop   {loop:7.3f} s   {duration / loop:7.1f}x real time (baseline: real time; "
@@ -103,6 +105,7 @@ def report(name: str, duration: float, whole: float, loop: float, bare_us: float
     print(f"  loop   {per_ms:7.2f} us per simulated ms = {per_ms / bare_us:5.2f} bare mj_step "
           f"(baseline: one bare mj_step, {bare_us:.2f} us; target "
           f"{1e3 / TARGET_RTF / ISSUE_BARE_US:.2f})")
+    print(f"  loop   {cpu:7.3f} s of processor time, {duration / cpu:7.1f}x real time")
     print(f"  whole  {whole:7.3f} s   {duration / whole:7.1f}x real time (run_script, with "
           "loading the rules and writing the run)")
 
