@@ -23,7 +23,7 @@ import numpy as np
 TaskFn = Callable[[float], None]
 
 
-@dataclass(eq=False)
+@dataclass
 class Task:
     name: str
     period: float  # [s]
