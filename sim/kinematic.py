@@ -10,7 +10,7 @@ signal, not the script.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -44,6 +44,8 @@ class KinematicBackend:
         self.dt = dt
         self.substeps = substeps
         self.period = dt * substeps
+        # [s] how long before a tick's time each of its substeps ends (the last at the tick)
+        self._substep_offsets = tuple(step * dt for step in range(substeps - 1, -1, -1))
         self.operator = operator
         self.mass, self.stiffness = mass, stiffness
         self.damping = damping_ratio * 2.0 * math.sqrt(stiffness * mass)  # [N s/m]
@@ -57,8 +59,7 @@ class KinematicBackend:
         self.velocity = (0.0, 0.0)
         self.applied = (0.0, 0.0)  # the operator's force now [N], for the trace
         self.reference = (0.0, 0.0)
-        self._noise_block: list[list[float]] = []
-        self._noise_at = 0
+        self._noise = _noise_pairs(self.rng, noise) if noise else None
         # What the wrist sensor's maker would state, for preprocessing's health check.
         self.sensor_spec = SensorSpec(range=WRIST_RANGE, period=self.period, noise=noise)
         self.faults = SensorFaults(faults, self.sensor_spec) if faults else None
@@ -73,8 +74,8 @@ class KinematicBackend:
         ux, uz = self._deflection_rate
         dt, m, b, k = self.dt, self.mass, self.damping, self.stiffness
         force_xz = self.operator.force_xz
-        for step in range(self.substeps - 1, -1, -1):
-            ts = t - step * dt
+        for before in self._substep_offsets:
+            ts = t - before
             (rx, rz), (rvx, rvz), _ = reference_at(entry, ts)
             fx, fz = force_xz(ts, rx + dx, rz + dz, rvx + ux, rvz + uz)
             ux += (fx - b * ux - k * dx) / m * dt
@@ -86,20 +87,20 @@ class KinematicBackend:
         self.position = (rx + dx, rz + dz)
         self.velocity = (rvx + ux, rvz + uz)
         self.applied = (fx, fz)
-        if self.noise:
-            nx, nz = self._next_noise()
+        if self._noise is not None:
+            nx, nz = next(self._noise)
             fx, fz = fx + nx, fz + nz
-        self.client.set(keys.EE_POSITION, self.position)
-        self.client.set(keys.EE_VELOCITY, self.velocity)
+        publish = self.client.set
+        publish(keys.EE_POSITION, self.position)
+        publish(keys.EE_VELOCITY, self.velocity)
         reading = (fx, fz) if self.faults is None else self.faults.reading(t, (fx, fz))
         if reading is not None:  # None: a dropout, nothing published
-            self.client.set(keys.WRENCH, reading)
+            publish(keys.WRENCH, reading)
 
-    def _next_noise(self) -> tuple[float, float]:
-        """Sensor noise drawn a block at a time: the same numbers as one draw per tick."""
-        if self._noise_at >= len(self._noise_block):
-            self._noise_block = self.rng.normal(0.0, self.noise, (NOISE_BLOCK, 2)).tolist()
-            self._noise_at = 0
-        pair = self._noise_block[self._noise_at]
-        self._noise_at += 1
-        return pair[0], pair[1]
+
+def _noise_pairs(rng: np.random.Generator, sd: float) -> Iterator[list[float]]:
+    """Sensor noise, one [x, z] pair per reading, drawn NOISE_BLOCK pairs at a time: the
+    same numbers as one draw per reading (numpy's normal fills a block in the order of
+    single draws), for a fraction of the per-call cost."""
+    while True:
+        yield from rng.normal(0.0, sd, (NOISE_BLOCK, 2)).tolist()

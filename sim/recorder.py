@@ -80,7 +80,7 @@ class TraceRecorder:
             return
         self.count += 1
         if self.sink is not None:
-            self.sink(",".join(_cell(v) for v in row) + "\n")
+            self.sink(_line(row) + "\n")
         else:
             self.rows.append(row)
 
@@ -89,8 +89,15 @@ class TraceRecorder:
             raise RuntimeError("a streamed trace keeps no rows: read the run's trace.csv")
         lines = [",".join(self.columns)]
         for row in self.rows:
-            lines.append(",".join(_cell(v) for v in row))
+            lines.append(_line(row))
         return "\n".join(lines) + "\n"
+
+
+def _line(row: list) -> str:
+    """One row of the trace, its cells joined. A finite float, most cells, is its `repr`
+    right here (what `_cell` gives it), without a call of `_cell` per cell."""
+    isfinite = math.isfinite
+    return ",".join([repr(v) if type(v) is float and isfinite(v) else _cell(v) for v in row])
 
 
 def _cell(value) -> str:
