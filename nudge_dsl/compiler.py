@@ -110,6 +110,13 @@ class CompiledAgent:
         self.code = code if code is not None else AgentCode(agent, features)
         self._one = self._first_one  # the generated function, once made
 
+    def prepare(self) -> CompiledAgent:
+        """Generate the one-impulse function now. A running network calls this as it adds
+        the agent, so that its first impulse pays no code generation in the loop, and a
+        fault in the generated code surfaces at start, not mid-run."""
+        self._one = self.code.one
+        return self
+
     def _first_one(self, features):
         self._one = self.code.one
         return self._one(features)

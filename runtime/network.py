@@ -95,7 +95,7 @@ class Network:
         if name in self.agents:
             raise ValueError(f"an agent named '{name}' is already running; replace it instead")
         period = self.rates.sensor if compiled.agent.kind == "sensor" else self.rates.perception
-        shell = make_agent(compiled, self.board, self.program.features, period=period,
+        shell = make_agent(compiled.prepare(), self.board, self.program.features, period=period,
                            phase=_phase(name, period))
         self.agents[name] = shell
         self.scheduler.add(name, period, shell.tick,

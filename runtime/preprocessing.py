@@ -96,12 +96,21 @@ class ForcePreprocessor:
 
     @property
     def geometric(self) -> GeometricFeatures:
+        """The shipped rules' features are loaded only when asked for: a network sets its
+        own program's before any impulse, and loading the shipped files twice cost start-up
+        a tenth of a second."""
+        if self._geometric is None:
+            self._geometric = shipped_geometry()
         return self._geometric
 
     @geometric.setter
     def geometric(self, value: GeometricFeatures | None) -> None:
-        self._geometric = value if value is not None else shipped_geometry()
-        self.angle_features = ANGLE_FEATURE_NAMES + self._geometric.angles
+        self._geometric = value
+
+    @property
+    def angle_features(self) -> tuple[str, ...]:
+        """Every angle among the features, built-in and computed (read once an impulse)."""
+        return ANGLE_FEATURE_NAMES + self.geometric.angles
 
     @property
     def active(self) -> bool:

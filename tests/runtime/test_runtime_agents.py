@@ -141,3 +141,11 @@ def test_requests_are_clamped_to_the_rule_files_parameter_range():
     assert rig.traj.params.width == pytest.approx(high)
     ignored = rig.events.of_kind("request_ignored")
     assert ignored and ignored[-1]["reason"] == "already at its bound"
+
+
+def test_a_running_network_generates_every_agents_code_before_its_first_impulse():
+    """The compiler makes an agent's code at first use; a network must not pay for that (or
+    meet a fault in it) inside its loop, so it generates the code as it adds the agent."""
+    rig = Rig()
+    for name, shell in rig.net.agents.items():
+        assert shell.compiled.code._one is not None, name
