@@ -314,7 +314,10 @@ def _emit_agent(agent: Agent, em: Emitter, out: str | None = None) -> str:
     def weighted(verbs: tuple[str, ...], signs: dict[str, float]) -> str:
         terms = [f"{signs[r.verb] * r.amount * r.weight!r} * {a}"
                  for r, a in zip(agent.rules, acts, strict=True) if r.verb in verbs]
-        return em.local(" + ".join(terms)) if terms else em.local(zero, share=scalar)
+        # (numpy: never shared, so that `delta` and `dampen` with the same terms are two
+        # arrays, not one that a caller writing into one would change in both)
+        return em.local(" + ".join(terms), share=scalar) if terms else em.local(zero,
+                                                                              share=scalar)
 
     other = agent.otherwise
     sign = {"excite": 1.0, "inhibit": -1.0, "dampen": 1.0}

@@ -282,6 +282,7 @@ class NetworkEvaluator:
         self._reflex_by = np.array(columns[4], dtype=float)
         self._reflex_low = np.array(columns[5], dtype=float)
         self._reflex_high = np.array(columns[6], dtype=float)
+        self._reflex_bounded = np.isfinite(self._reflex_high)
         self._any_scaled = bool(self._reflex_scaled.any())
 
     @property
@@ -318,8 +319,14 @@ class NetworkEvaluator:
         level = np.where(self.sensor, level, np.nan)
         amount = self._reflex_by
         if self._any_scaled:
-            amount = np.where(self._reflex_scaled, self._reflex_by * v[self._reflex_x], amount)
-        amount = np.minimum(np.maximum(amount, self._reflex_low), self._reflex_high)
+            with np.errstate(invalid="ignore"):  # `by 0` times an infinite feature: NaN
+                amount = np.where(self._reflex_scaled, self._reflex_by * v[self._reflex_x],
+                                  amount)
+        # `at most m` as the agents' code has it, Python's max(-m, min(m, amount)): a NaN
+        # amount becomes +m there, where numpy's minimum and maximum would keep the NaN
+        capped = np.where(amount < self._reflex_high, amount, self._reflex_high)
+        capped = np.where(capped > self._reflex_low, capped, self._reflex_low)
+        amount = np.where(self._reflex_bounded, capped, amount)
         changes = np.where(pair[self._reflex_pair] >= self._reflex_cut, amount, 0.0)
         return NetworkImpulse(self.names, self.index, self.labels, acts, self.rule_offsets,
                               delta, dampen, level, self.sensor, changes, self.change_offsets)

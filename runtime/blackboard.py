@@ -53,9 +53,15 @@ class InProcessStore:
     def __init__(self) -> None:
         self._entries: dict[str, Entry] = {}
         self.generation = 0  # changes when the set of keys changes, so listings can be cached
-        # `get(key) -> Entry | None` is the dictionary's own: every read of every agent comes
-        # here (thousands a simulated second), and a method around it would add a frame each.
-        self.get = self._entries.get
+
+    def get(self, key: str) -> Entry | None:
+        return self._entries.get(key)
+
+    def fast_get(self) -> Callable[[str], Entry | None]:
+        """`get` without its frame, for a client to bind once: every read of every agent
+        comes here (thousands a simulated second). A subclass that overrides `get` gets its
+        own method back."""
+        return self._entries.get if type(self).get is InProcessStore.get else self.get
 
     def put(self, entry: Entry) -> None:
         if entry.key not in self._entries:
@@ -88,7 +94,10 @@ class Client:
         self._write_prefixes = tuple(k[:-1] for k in self.writes if k.endswith("*"))
         self._family_cache: dict[str, tuple[int, list[str]]] = {}
         # The store's read and write and the clock, bound once: the hot path of every agent
-        self._lookup, self._put, self._now = board.store.get, board.store.put, board.now
+        store = board.store
+        lookup = getattr(store, "fast_get", None)
+        self._lookup = lookup() if lookup is not None else store.get
+        self._put, self._now = store.put, board.now
 
     def _check(self, key: str, writing: bool) -> None:
         if key in (self.writes if writing else self._readable):

@@ -28,7 +28,11 @@ from nudge.sim.model import MODEL_PATH, TOOL_TIP_SITE, load_model, site_id
 
 
 class Dynamics(Protocol):
-    """What the slow controller part needs: J, A and g at q, written into given arrays."""
+    """What the slow controller part needs: J, A and g at q, written into given arrays.
+
+    A back end may also offer `solve_mass(x, y)`, x = A^-1 y with the A of its last
+    `compute` (MuJoCo's does, from its own factor of A); `OsSlow` uses it where present and
+    numpy's solve on `mass` where not."""
 
     nv: int
 

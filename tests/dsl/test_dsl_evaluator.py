@@ -105,6 +105,18 @@ def test_confidence_change_sums_weighted_rules(tmp_path):
     assert (side.delta, side.dampen) == (0.0, pytest.approx(0.3))
 
 
+def test_a_batchs_delta_and_dampen_are_separate_arrays_even_when_written_alike(tmp_path):
+    """The generator computes an expression written twice once; the sums it hands out must
+    still be arrays of their own, or writing into one would change the other."""
+    rules = (" rule a: when x is mid then excite 0.5\n"
+             " rule b: when x is mid then dampen 0.5")
+    batch = network(tmp_path, shape_agent(rules)).agents["s"].evaluate(
+        {"x": np.array([0.5, 1.0])})
+    assert batch.delta is not batch.dampen
+    batch.delta[0] = 99.0
+    assert batch.dampen.tolist() == [0.25, 0.5]
+
+
 def test_otherwise_applies_only_when_no_rule_fires(tmp_path):
     net = network(tmp_path, shape_agent(" rule up: when x is mid then excite 0.4",
                                         otherwise="inhibit 0.05"))

@@ -17,7 +17,8 @@ from nudge.rules import rules_dir
 # Every language feature the evaluation has: hedges (alone and chained), `is not`, `not`,
 # nested and/or under both logics (file-level and an agent's own), weights, every
 # `otherwise`, categorical and circular features, gaussian and crisp sets, a sensor's
-# levels, reflexes plain, scaled and bounded, an agent without rules, and repeated tests.
+# levels, reflexes plain, scaled and bounded (one `by 0`: times an infinite push, NaN,
+# which `at most` makes +3 cm), an agent without rules, and repeated tests.
 EVERY = HAND + """
 logic: product
 shape agent s_product {
@@ -58,6 +59,7 @@ signed parameter agent p {
     reflex plain: when spot is corner then change size by -1 cm
     reflex bounded: when x is high or push is firm then change size by 1 cm per 1 N of push,
         at most 5 cm
+    reflex zero: when push is firm then change size by 0 cm per 10 N of push, at most 3 cm
 }
 sensor agent z {
     publishes: x
@@ -126,7 +128,7 @@ def test_hand_worked_values_through_the_network(tmp_path: Path):
     path.write_text(EVERY)
     network = compile_program(load_program([path]))
     result = network.evaluate_impulse({"x": 1.0, "push": 12.0, "a": 0.0, "spot": "side"})
-    assert result["p"].changes == (pytest.approx(0.024), 0.0, pytest.approx(0.05))
+    assert result["p"].changes == (pytest.approx(0.024), 0.0, pytest.approx(0.05), 0.0)
     assert result["quiet"].level == 0.3 and result["quiet"].activations == ()
     assert result["z"].level == 1.0  # only `a` fires: `c` needs a not ahead
     nothing = network.evaluate_impulse({})  # every feature missing: only `otherwise` acts

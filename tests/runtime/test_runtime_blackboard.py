@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from nudge.runtime.blackboard import Blackboard, UndeclaredKeyError
+from nudge.runtime.blackboard import Blackboard, InProcessStore, UndeclaredKeyError
 from nudge.runtime.scheduler import Scheduler
 
 
@@ -33,6 +33,26 @@ def test_entries_record_writer_and_time_and_families_cover_keys():
     entry = reader.entry("request.width")
     assert (entry.value, entry.t, entry.writer) == (3, 1.25, "width")
     assert reader.keys("request.") == ["request.width"]
+
+
+def test_a_store_that_overrides_get_is_the_one_clients_read():
+    """Clients bind the in-process store's dictionary lookup for speed; a store of one's own
+    (a subclass that counts, logs or forwards its reads) must still be asked."""
+    class CountingStore(InProcessStore):
+        def __init__(self) -> None:
+            super().__init__()
+            self.reads = 0
+
+        def get(self, key):
+            self.reads += 1
+            return super().get(key)
+
+    store = CountingStore()
+    board = Blackboard(store=store)
+    board.client("w", writes=["a"]).set("a", 1)
+    reader = board.client("r", reads=["a"])
+    assert reader.get("a") == 1 and reader.get("a") == 1
+    assert store.reads == 2
 
 
 def test_two_blackboards_share_nothing():
