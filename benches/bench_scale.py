@@ -5,8 +5,10 @@ the shipped shape and parameter agents under new names (`rectangle_17`, voting f
 same family), five rules each on average, as a large deployment of similar agents would be.
 For each N the bench times, best of `--repeat`:
 
-- load and compile: `load_program` (parse and check every file), then `compile_program`
-  and the network's flattening for one impulse (`impulse_evaluator`);
+- load and compile: `load_program` (parse and check every file) twice, the first time with
+  no kept syntax trees (the bench uses a cache folder of its own, made empty; the first load
+  also stores them), the second as a later run would, reading them back (`parse_cache`);
+  then `compile_program` and the network's flattening for one impulse (`impulse_evaluator`);
 - one impulse: `CompiledNetwork.evaluate_impulse`, every agent at once as arrays; and, as
   its baseline in the same run, every agent's own `evaluate_one` in turn (what the agents'
   shells do between them when an impulse is posted);
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import shutil
 import tempfile
@@ -31,6 +34,7 @@ from pathlib import Path
 from bench_dsl import best_of, sample
 
 from nudge.dsl import compile_program, load_program
+from nudge.dsl.parser import parse_text
 from nudge.rules import rules_dir
 
 COPIED = ("rectangle", "triangle", "cross", "pick", "width", "height", "thick")  # (no family)
@@ -67,6 +71,10 @@ def measure(size: int, batch: int, repeat: int, distinct: bool = False) -> dict[
         make_rules(folder, size, distinct)
         start = time.perf_counter()
         program = load_program([folder], roots=[rules_dir()])
+        first = time.perf_counter() - start
+        parse_text.cache_clear()  # the second load reads the kept trees, as a second run would
+        start = time.perf_counter()
+        program = load_program([folder], roots=[rules_dir()])
         loaded = time.perf_counter()
         network = compile_program(program)
         network.impulse_evaluator()
@@ -85,7 +93,7 @@ def measure(size: int, batch: int, repeat: int, distinct: bool = False) -> dict[
     if batch:
         network.evaluate(impulses)  # build the one batch function first
         t_batch = best_of(repeat, network.evaluate, impulses)
-    return {"agents": len(program.agents), "rules": rules, "load": loaded - start,
+    return {"agents": len(program.agents), "rules": rules, "first": first, "load": loaded - start,
             "compile": compiled - loaded, "one": t_one, "agents_one": t_agents,
             "batch": t_batch}
 
@@ -99,17 +107,26 @@ def main() -> None:
                         help="copies that share no structure (see make_rules); no batch, "
                         "whose one function for 10,000 distinct agents takes long to build")
     args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="nudge-scale-cache-") as cache:
+        os.environ["NUDGE_CACHE_DIR"] = cache  # no kept trees from earlier runs
+        load_program([rules_dir()])  # build the parser once, outside every figure
+        table(args)
+
+
+def table(args: argparse.Namespace) -> None:
     if args.distinct:
         args.batch = 0
     base = measure(10, args.batch, args.repeat)
-    print(f"| agents | rules | load | compile | one impulse (agent by agent; ratio) "
+    print("| agents | rules | first load | load again | compile "
+          "| one impulse (agent by agent; ratio) "
           f"| {f'{args.batch:,}-impulse batch' if args.batch else 'batch (not run)'} "
           "| ratios to 10 agents (load+compile, one, batch) |")
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     for size in args.sizes:
         row = base if size == 10 else measure(size, args.batch, args.repeat, args.distinct)
         setup, base_setup = row["load"] + row["compile"], base["load"] + base["compile"]
-        print(f"| {row['agents']:,} | {row['rules']:,} | {row['load']:.2f} s | "
+        print(f"| {row['agents']:,} | {row['rules']:,} | {row['first']:.2f} s | "
+              f"{row['load']:.2f} s | "
               f"{row['compile']:.2f} s | {row['one'] * 1e3:.3f} ms "
               f"({row['agents_one'] * 1e3:.2f} ms; {row['one'] / row['agents_one']:.3f}) | "
               f"{row['batch'] * 1e3:.0f} ms | {setup / base_setup:.0f}x, "

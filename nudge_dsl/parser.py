@@ -8,7 +8,6 @@ unit or ','"), never lark's bare terminal names, and never a traceback.
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 from functools import cache, lru_cache
 from importlib.resources import files
@@ -18,7 +17,7 @@ import lark
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from . import ast
+from . import ast, parse_cache
 from .diagnostics import Diagnostic, Edit, Fix, Note, RuleSyntaxError, point_span
 from .units import UNIT_SYMBOLS, suggest_unit, unit_suggestion_is_certain
 
@@ -74,7 +73,7 @@ KEYWORDS = frozenset({
 def _cache_file(grammar: str) -> str | bool:
     """Where the built parser is kept between runs (building it is most of a cold load):
     the user's cache folder, keyed by the grammar's text; no cache if that is not writable."""
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "nudge"
+    base = parse_cache.cache_base()
     try:
         base.mkdir(parents=True, exist_ok=True)
     except OSError:
@@ -101,7 +100,10 @@ def parse_text(text: str, path: Path) -> ast.RuleFile:
     """Parse one file's text; raises `RuleSyntaxError` with a positioned diagnostic.
 
     Cached by text and path (the tree is immutable): checking one edited file re-reads the
-    unchanged files it uses for free."""
+    unchanged files it uses for free. Between runs, trees are kept by text (`parse_cache`)."""
+    kept = parse_cache.load(text, path)
+    if kept is not None:
+        return kept
     try:
         tree = _parser().parse(text)
         items = _ToAst(path).transform(tree)
@@ -112,7 +114,9 @@ def parse_text(text: str, path: Path) -> ast.RuleFile:
         raise RuleSyntaxError([Diagnostic(
             "E004", "nested too deeply to check: write the condition with fewer levels of "
             "parentheses or 'not'", point_span(path, line, column))]) from None
-    return ast.RuleFile(path=path, text=text, items=tuple(items))
+    tree = ast.RuleFile(path=path, text=text, items=tuple(items))
+    parse_cache.store(tree)
+    return tree
 
 
 def _deepest(text: str) -> tuple[int, int]:
