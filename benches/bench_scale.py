@@ -23,6 +23,7 @@ Run:  python benches/bench_scale.py [--sizes 10 100 1000] [--batch 1000] [--repe
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import re
@@ -73,6 +74,8 @@ def measure(size: int, batch: int, repeat: int, distinct: bool = False) -> dict[
         program = load_program([folder], roots=[rules_dir()])
         first = time.perf_counter() - start
         parse_text.cache_clear()  # the second load reads the kept trees, as a second run would
+        del program  # and has the memory to itself, as a second run would
+        gc.collect()
         start = time.perf_counter()
         program = load_program([folder], roots=[rules_dir()])
         loaded = time.perf_counter()
