@@ -159,7 +159,7 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
         )
         return
     loaded.sources[path] = text
-    rule_file, problems, unknown = parse_recovering(text, path)
+    rule_file, problems, unknown = parse_recovering(text, path, keep=in_memory is None)
     loaded.diagnostics.extend(problems)
     if unknown:
         loaded.unknown_units[path] = unknown

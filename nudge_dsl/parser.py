@@ -96,11 +96,13 @@ def _parser() -> Lark:
 
 
 @lru_cache(maxsize=256)
-def parse_text(text: str, path: Path) -> ast.RuleFile:
+def parse_text(text: str, path: Path, keep: bool = True) -> ast.RuleFile:
     """Parse one file's text; raises `RuleSyntaxError` with a positioned diagnostic.
 
     Cached by text and path (the tree is immutable): checking one edited file re-reads the
-    unchanged files it uses for free. Between runs, trees are kept by text (`parse_cache`)."""
+    unchanged files it uses for free. Between runs, trees are kept by text (`parse_cache`);
+    `keep=False` for a text that is not a file's (an editor's unsaved buffer, a text with a
+    unit blanked out), which would only fill the cache: a kept tree may still serve it."""
     kept = parse_cache.load(text, path)
     if kept is not None:
         return kept
@@ -115,7 +117,8 @@ def parse_text(text: str, path: Path) -> ast.RuleFile:
             "E004", "nested too deeply to check: write the condition with fewer levels of "
             "parentheses or 'not'", point_span(path, line, column))]) from None
     tree = ast.RuleFile(path=path, text=text, items=tuple(items))
-    parse_cache.store(tree)
+    if keep:
+        parse_cache.store(tree)
     return tree
 
 
@@ -191,18 +194,19 @@ def _unknown_unit(text: str, path: Path, line: int, column: int, word: str) -> D
 MAX_RECOVERIES = 50  # unknown units read past in one file, at most
 
 
-def parse_recovering(text: str, path: Path
+def parse_recovering(text: str, path: Path, *, keep: bool = True
                      ) -> tuple[ast.RuleFile | None, list[Diagnostic], set[tuple[int, int]]]:
     """Parse, reading past unknown units: each is reported (E106) and blanked out, so that
     the rest of the file is still parsed and checked (one mistake, one error, and every
     other error of the file too). Returns the file (None after any other syntax error),
-    the diagnostics, and the (line, column) of every unknown unit."""
+    the diagnostics, and the (line, column) of every unknown unit. `keep`: the file's tree
+    may be kept between runs (not for an editor's buffer; never for a blanked text)."""
     problems: list[Diagnostic] = []
     unknown: set[tuple[int, int]] = set()
     current = text
     for _ in range(MAX_RECOVERIES):
         try:
-            parsed = parse_text(current, path)
+            parsed = parse_text(current, path, keep and current is text)
         except RuleSyntaxError as error:
             problems.extend(error.diagnostics)
             first = error.diagnostics[0]

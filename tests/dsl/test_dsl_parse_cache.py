@@ -8,8 +8,9 @@ import pickle
 from pathlib import Path
 
 import pytest
+from test_dsl_evaluator import HAND, shape_agent
 
-from nudge.dsl import ast, parse_cache
+from nudge.dsl import ast, check_paths, parse_cache
 from nudge.dsl.diagnostics import RuleSyntaxError
 from nudge.dsl.parser import parse_text
 from nudge.rules import rules_dir
@@ -125,3 +126,20 @@ def test_a_change_to_the_grammar_or_the_tree_code_is_a_miss(cache, tmp_path, mon
     assert parse_cache.load(TEXT, path) is not None
     monkeypatch.setattr(parse_cache, "_code_digest", lambda: b"another grammar")
     assert parse_cache.load(TEXT, path) is None
+
+
+def test_an_editors_buffer_and_a_blanked_unit_are_not_kept(cache, tmp_path):
+    """The language server checks the unsaved text at every change: keeping each would fill
+    the cache with texts no file has. A file with an unknown unit is parsed with the unit
+    blanked out; that text is no file's either."""
+    text = HAND + shape_agent(" rule up: when push is firm then excite 0.4")
+    path = tmp_path / "hand.nudge"
+    path.write_text(text)
+    result = check_paths([path], overlay={path.resolve(): text.replace("0.4", "0.5")})
+    assert result.errors == [] and entries(cache) == []
+    typo = tmp_path / "typo.nudge"
+    typo.write_text(text.replace("5 N, 15 N", "5 N, 15 Nx"))
+    assert [d.code for d in check_paths([typo]).errors] == ["E106"]
+    assert entries(cache) == []
+    assert check_paths([path]).errors == []  # a file as it is on disk is kept
+    assert len(entries(cache)) == 1
