@@ -30,7 +30,6 @@ class Task:
     fn: TaskFn
     phase: float = 0.0  # [s] first activation
     runs: int = 0
-    _next: float = field(default=0.0, repr=False)
     _removed: bool = field(default=False, repr=False)
 
 
@@ -58,9 +57,8 @@ class Scheduler:
         if period <= 0:
             raise ValueError(f"task '{name}': period must be positive, got {period}")
         task = Task(name, period, fn, phase)
-        task._next = max(self.now, phase)
         self._tasks[name] = task
-        heapq.heappush(self._heap, (task._next, next(self._order), task))
+        heapq.heappush(self._heap, (max(self.now, phase), next(self._order), task))
         return task
 
     def remove(self, name: str) -> None:
@@ -104,6 +102,6 @@ class Scheduler:
             if task._removed:
                 heapq.heappop(heap)
             else:
-                task._next = t + (self._step_period(task) if jittered else task.period)
-                heapq.heapreplace(heap, (task._next, next(order), task))
+                due = t + (self._step_period(task) if jittered else task.period)
+                heapq.heapreplace(heap, (due, next(order), task))
         self.now = max(self.now, t_end)
