@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import traceback
 from collections.abc import Sequence
 
 # The arm's linear algebra is on 6x6 matrices, a thousand times a second: BLAS threads only
@@ -46,18 +45,23 @@ _COMMANDS = {"check": check_cmd, "sim": sim_cmd, "explain": explain_cmd, "plot":
              "plot-sets": plot_sets_cmd}
 
 
-def build_parser() -> tuple[argparse.ArgumentParser, dict]:
+def build_parser(only: str | None = None) -> tuple[argparse.ArgumentParser, dict]:
+    """Every command is listed; `only`: just that one is given its options (the one on the
+    command line: building all twelve is a sixtieth of a short run's start-up)."""
     parser = argparse.ArgumentParser(
         prog="nudge", description="Nudge a robot's repeating trajectory into a new one.")
     parser.add_argument("--version", action="version", version=f"nudge {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module in _COMMANDS.items():
-        module.add_arguments(sub.add_parser(name, help=module.HELP, description=module.HELP))
+        command = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        if only is None or name == only:
+            module.add_arguments(command)
     return parser, _COMMANDS
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser, commands = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser, commands = build_parser(argv[0] if argv and argv[0] in _COMMANDS else None)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
@@ -74,6 +78,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except Exception as error:  # noqa: BLE001 - the last line of defence against tracebacks
         if os.environ.get("NUDGE_DEBUG"):
+            import traceback
+
             traceback.print_exc()
         print(f"nudge: internal error: {type(error).__name__}: {error} "
               f"(set NUDGE_DEBUG=1 for the traceback)", file=sys.stderr)

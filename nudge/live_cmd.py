@@ -34,9 +34,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -117,6 +115,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def display_problem() -> str | None:
     """Why no viewer window can be opened here, or None if one can."""
+    import subprocess  # here, not at the top: every `nudge` command imports this module
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         return "no display: neither DISPLAY nor WAYLAND_DISPLAY is set"
     try:  # in a child: MuJoCo's viewer exits the whole process when GLFW cannot start
@@ -261,6 +260,7 @@ class KeyNudges:
     rate."""
 
     def __init__(self) -> None:
+        import threading  # here, not at the top: every `nudge` command imports this module
         self._queue: list[tuple[float, float]] = []  # directions pressed, not yet started
         self._lock = threading.Lock()
         self.active: list[tuple[float, tuple[float, float]]] = []  # (start [s], direction)
@@ -404,6 +404,8 @@ class _Pace:
 
 
 def _session(args, script, session) -> int:
+    import threading  # here, not at the top: every `nudge` command imports this module
+
     import mujoco.viewer
 
     from nudge.runtime.paths import RuleRuntimeError

@@ -95,7 +95,8 @@ def _check_paths(paths: list[Path], warnings: bool, roots: Iterable[Path],
 def load_program(paths: Iterable[str | Path], *, roots: Iterable[Path] = ()) -> Program:
     """A checked program, or `RuleCheckError` carrying every error (warnings are allowed).
     `roots` as for `check_paths`."""
-    result = check_paths(paths, warnings=False, roots=roots)
+    with gc_paused(freeze_large=True):  # a run's program: kept for as long as the run
+        result = check_paths(paths, warnings=False, roots=roots)
     if result.program is None:
         raise RuleCheckError(result.errors, result.sources)
     return result.program

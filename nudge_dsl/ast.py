@@ -9,24 +9,53 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
-    """Where a node stands in its file: 1-based lines and columns, end exclusive."""
+class Span(tuple):
+    """Where a node stands in its file: 1-based lines and columns, end exclusive.
 
-    path: Path
-    line: int
-    column: int
-    end_line: int
-    end_column: int
+    A tuple, not a dataclass like the other nodes: spans are half of a tree's nodes, and a
+    tuple with no constructor of its own is rebuilt from a kept tree (parse_cache.py) by the
+    unpickler's C code alone, four times faster than a dataclass. So it is made with
+    `Span.at(...)`, never `Span(...)`.
+    """
+
+    __slots__ = ()
+    __match_args__ = ("path", "line", "column", "end_line", "end_column")
+
+    @classmethod
+    def at(cls, path: Path, line: int, column: int, end_line: int, end_column: int) -> Span:
+        return tuple.__new__(cls, (path, line, column, end_line, end_column))
+
+    path = property(itemgetter(0), doc="the file (a Path)")
+    line = property(itemgetter(1), doc="the first line, from 1")
+    column = property(itemgetter(2), doc="the first column, from 1")
+    end_line = property(itemgetter(3), doc="the last line")
+    end_column = property(itemgetter(4), doc="the column just past the end")
+
+    def __repr__(self) -> str:
+        return (f"Span(path={self.path!r}, line={self.line}, column={self.column}, "
+                f"end_line={self.end_line}, end_column={self.end_column})")
 
 
-@dataclass(frozen=True, slots=True)
-class Name:
-    text: str
-    span: Span
+class Name(tuple):
+    """A name as written, where it was written. A tuple for the reason `Span` is one (a
+    name is a quarter of a tree's nodes): made with `Name.of(text, span)`."""
+
+    __slots__ = ()
+    __match_args__ = ("text", "span")
+
+    @classmethod
+    def of(cls, text: str, span: Span) -> Name:
+        return tuple.__new__(cls, (text, span))
+
+    text = property(itemgetter(0), doc="the name as written")
+    span = property(itemgetter(1), doc="where it is written")
+
+    def __repr__(self) -> str:
+        return f"Name(text={self.text!r}, span={self.span!r})"
 
 
 @dataclass(frozen=True, slots=True)
@@ -340,9 +369,35 @@ def quantities(node):
     """Every `Quantity` inside a node, a tree of these dataclasses and tuples."""
     if isinstance(node, Quantity):
         yield node
+    elif isinstance(node, (Span, Name)):
+        return
     elif isinstance(node, tuple):
         for child in node:
             yield from quantities(child)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, (Span, Name, TuneRange)):
+    elif dataclasses.is_dataclass(node) and not isinstance(node, TuneRange):
         for item in dataclasses.fields(node):
             yield from quantities(getattr(node, item.name))
+
+
+def _rebuilt_by_constructor(node) -> tuple:
+    """How a node pickles: its class called with its fields. A frozen dataclass with slots
+    otherwise restores each node field by field through `dataclasses.fields` (1.5 ms for a
+    shape file's 330 nodes here); one call of the generated `__init__` takes half that,
+    which is what reading back a kept tree costs (parse_cache.py)."""
+    return type(node), tuple([getattr(node, name) for name in node.__match_args__])
+
+
+# Every class a syntax tree is made of, by name: all a kept tree may name (parse_cache.py).
+NODE_CLASSES: dict[str, type] = {
+    value.__name__: value for value in list(vars().values())
+    if isinstance(value, type) and value.__module__ == __name__
+    and (dataclasses.is_dataclass(value) or value in (Span, Name))}
+
+for _node_class in NODE_CLASSES.values():
+    if not dataclasses.is_dataclass(_node_class):
+        continue  # Span and Name: tuples, which pickle in C
+    if any(not item.init or item.kw_only for item in dataclasses.fields(_node_class)):
+        raise TypeError(f"{_node_class.__name__}: every field of a node must be a "
+                        "positional constructor argument, for it to pickle as a call")
+    _node_class.__reduce__ = _rebuilt_by_constructor
+del _node_class

@@ -12,7 +12,7 @@ import itertools
 
 import numpy as np
 
-from . import ast
+from . import ast, kept_verdicts
 from .checker import Context, suggest
 from .expressions import PRIMITIVES, RELATIONS, Checked, Typer, compile_expr, words
 from .families import DrawError, Family, FamilyLimit, FamilyPiece, FamilyVertex
@@ -41,7 +41,7 @@ def check_families(ctx: Context) -> None:
                               f"{other.path}:{other.line}:{other.column}", item.name.span)
                     continue
                 origins[item.name.text] = item.name.span
-                ctx.family_origin[item.name.text] = rule_file.path.resolve()
+                ctx.family_origin[item.name.text] = ctx.loaded.resolve(rule_file.path)
                 family = _family(ctx, item)
                 if family is not None:
                     ctx.program.families[family.name] = family
@@ -315,13 +315,25 @@ def _geometry(ctx: Context, family: Family) -> None:
         (f.text for f in ctx.loaded.files if f.path == span.path), "")
     lines = source.splitlines()[span.line - 1:span.end_line]
     workspace = ctx.program.workspace
-    key = (span.path, span.line, tuple(lines),
-           tuple((n, p.bounds, p.default) for n, p in sorted(ctx.program.parameters.items())),
-           (workspace.x, workspace.z) if workspace else None)
+    # everything the drawing and its messages read besides the code (units: messages give
+    # values in the parameter's own unit)
+    drawn_from = (span.line, tuple(lines),
+                  tuple((n, p.bounds, p.default, p.unit)
+                        for n, p in sorted(ctx.program.parameters.items())),
+                  (workspace.x, workspace.z) if workspace else None)
+    key = (span.path, *drawn_from)
     if key not in _VERDICTS:
         if len(_VERDICTS) > 512:
             _VERDICTS.clear()
-        _VERDICTS[key] = _draw_over_grid(ctx.program, family)
+        verdicts = kept_verdicts.load(drawn_from, span.path)
+        if verdicts is None:
+            verdicts = _draw_over_grid(ctx.program, family)
+            # kept by text, not path, so that copies share them (a tuning study's trials);
+            # not for an editor's unsaved text, nor a verdict that points into another file
+            if not ctx.loaded.unsaved and all(where.path == span.path
+                                              for _, _, where in verdicts):
+                kept_verdicts.store(drawn_from, verdicts)
+        _VERDICTS[key] = verdicts
     for code, message, where in _VERDICTS[key]:
         ctx.error(code, message, where)
 

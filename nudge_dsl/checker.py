@@ -125,7 +125,7 @@ class Context:
             hint = f" (write it in {unit})"
             help = f"write '{written} {unit}'"
             end = quantity.span
-            at = ast.Span(end.path, end.end_line, end.end_column, end.end_line, end.end_column)
+            at = ast.Span.at(end.path, end.end_line, end.end_column, end.end_line, end.end_column)
             fix = Fix(f"add the unit '{unit}'", (Edit(at, f" {unit}"),), safe=certain)
         else:
             hint = f" (write it in {unit})"
@@ -329,7 +329,7 @@ def _claim(ctx: Context, seen: dict, kind: str, name: ast.Name, rule_file: ast.R
         return False
     seen[name.text] = (kind, name.span)
     if track:
-        ctx.origin[name.text] = rule_file.path.resolve()
+        ctx.origin[name.text] = ctx.loaded.resolve(rule_file.path)
     return True
 
 

@@ -198,4 +198,4 @@ class RuleCheckError(NudgeError, ValueError):
 
 
 def point_span(path: Path, line: int, column: int, width: int = 1) -> Span:
-    return Span(path, line, column, line, column + width)
+    return Span.at(path, line, column, line, column + width)

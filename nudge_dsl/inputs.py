@@ -35,8 +35,8 @@ def provided_by_files(ctx) -> tuple[list[str], list[str]]:
     computed = [d.name.text for f in ctx.loaded.files for d in f.of_type(ast.FeatureDecl)
                 if d.definition is not None]
     published = [name for rule_file in ctx.loaded.files for name in _sensor_outputs(rule_file)]
-    loaded = {Path(f.path).resolve() for f in ctx.loaded.files}
-    for folder in {Path(f.path).resolve().parent for f in ctx.loaded.files}:
+    loaded = {ctx.loaded.resolve(Path(f.path)) for f in ctx.loaded.files}
+    for folder in {path.parent for path in loaded}:
         for sibling in sorted(folder.glob("*.nudge")):
             try:  # only what the loader would read: regular files of a sane size
                 info = sibling.stat()

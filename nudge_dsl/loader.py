@@ -30,6 +30,16 @@ class Loaded:
     # where an unknown unit was read past: (line, column) of the word, by display path
     unknown_units: dict[Path, set[tuple[int, int]]] = field(default_factory=dict)
     _scopes: dict[Path, set[Path]] = field(default_factory=dict)  # asked for every name
+    _resolved: dict[Path, Path] = field(default_factory=dict)
+    unsaved: bool = False  # some text came from an overlay (an editor's buffer), not a file
+
+    def resolve(self, path: Path) -> Path:
+        """`path.resolve()`, once per path and load: the loader, the scopes and the checker
+        each ask it of every file, and a resolve reads every folder of the path."""
+        cached = self._resolved.get(path)
+        if cached is None:
+            cached = self._resolved[path] = path.resolve()
+        return cached
 
     def unit_was_unknown(self, span: ast.Span) -> bool:
         """Whether a bare number at `span` had a unit that was reported as unknown."""
@@ -45,7 +55,7 @@ class Loaded:
 
     def _scope(self, path: Path) -> set[Path]:
         seen: set[Path] = set()
-        stack = [path.resolve()]
+        stack = [self.resolve(path)]
         while stack:
             current = stack.pop()
             if current in seen:
@@ -135,12 +145,14 @@ def _unreadable(path: Path) -> str | None:
 def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
               allowed: list[Path], overlay: dict[Path, str]) -> None:
     in_memory = overlay.get(_key(path))
+    if in_memory is not None:
+        loaded.unsaved = True
     problem = None if in_memory is not None else _unreadable(path)
     if problem is not None:
         loaded.diagnostics.append(Diagnostic("E003" if "cannot read" not in problem
                                              else "E002", problem, point_span(path, 1, 1)))
         return
-    key = path.resolve()
+    key = loaded.resolve(path)
     if key in done:
         return
     done[key] = None

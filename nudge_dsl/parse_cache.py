@@ -16,6 +16,7 @@ cache, and nothing is lost.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import io
 import os
 import pickle
@@ -23,8 +24,6 @@ import sys
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
-
-import lark
 
 from . import ast
 
@@ -48,9 +47,12 @@ def _code_digest() -> bytes:
     """What a tree depends on besides the text: the grammar and the code that builds trees."""
     digest = hashlib.sha256()
     package = files(__package__)
-    for name in ("nudge.lark", "parser.py", "ast.py", "parse_cache.py"):
+    for name in ("nudge.lark", "parser.py", "lark_syntax.py", "ast.py", "parse_cache.py"):
         digest.update(package.joinpath(name).read_bytes())
-    digest.update(f"lark {lark.__version__} python {sys.version}".encode())
+    # lark's version, read from its package without importing it (a kept tree needs no lark)
+    lark_init = importlib.util.find_spec("lark").origin
+    digest.update(Path(lark_init).read_bytes() if lark_init else b"no lark")
+    digest.update(f"python {sys.version}".encode())
     return digest.digest()
 
 
@@ -63,27 +65,25 @@ class _Unpickler(pickle.Unpickler):
     """Unpickles syntax nodes only, and gives every path in the tree (there is one: the
     file's own, in every span) as `path`. A tree is pickled plainly, so its path is stored
     once and rebuilt by one call of its class: that call is the one answered here, so the
-    pickling itself stays in C (a `persistent_id` hook would be a Python call per node)."""
+    pickling itself stays in C (a `persistent_id` hook would be a Python call per node).
+
+    Only the node classes themselves are found, by their plain names: a dotted name would be
+    looked up attribute by attribute (`ast.dataclasses.inspect.os.system`), so anything
+    reachable from the module could be called."""
 
     def __init__(self, file: io.BytesIO, path: Path) -> None:
         super().__init__(file)
-        self._path = path
-
-    def _the_path(self, *_parts: str) -> Path:
-        return self._path
+        # a function that does not hold the unpickler: the memo holds what `find_class`
+        # returns, and a bound method would make the unpickler, its memo and the whole tree
+        # a reference cycle that only the collector frees (never, once frozen: gc_pause.py)
+        self._the_path = lambda *_parts: path
 
     def find_class(self, module: str, name: str):
-        if module == ast.__name__:
-            return super().find_class(module, name)
+        if module == ast.__name__ and name in ast.NODE_CLASSES:
+            return ast.NODE_CLASSES[name]
         if module == "pathlib" and name in ("PosixPath", "WindowsPath"):
             return self._the_path
-        if (module, name) in _ALLOWED:
-            return super().find_class(module, name)
         raise pickle.UnpicklingError(f"{module}.{name} is not part of a syntax tree")
-
-
-_ALLOWED = {("builtins", "frozenset"), ("builtins", "tuple"), ("builtins", "set"),
-            ("copyreg", "_reconstructor"), ("builtins", "object")}
 
 
 def load(text: str, path: Path) -> ast.RuleFile | None:

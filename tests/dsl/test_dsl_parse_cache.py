@@ -3,8 +3,11 @@ grammar gives, under the path it is loaded for; anything wrong with the cache is
 
 from __future__ import annotations
 
+import gc
 import os
 import pickle
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -86,7 +89,16 @@ def test_a_corrupt_or_foreign_entry_is_a_miss_and_is_replaced(cache, tmp_path, m
 
     monkeypatch.delenv("NUDGE_TEST_UNPICKLED", raising=False)
 
-    for bad in (b"not a pickle", pickle.dumps(Foreign()), pickle.dumps(("a", "tuple"))):
+    def string(text: str) -> bytes:
+        return b"\x8c" + bytes([len(text)]) + text.encode()
+
+    # a global looked up attribute by attribute from the syntax module: a way to any
+    # function reachable from it (protocol 4's STACK_GLOBAL, then a call)
+    through_the_module = (b"\x80\x04" + string("nudge.dsl.ast")
+                          + string("dataclasses.inspect.os.environ.setdefault") + b"\x93"
+                          + string("NUDGE_TEST_UNPICKLED") + string("1") + b"\x86R.")
+    for bad in (b"not a pickle", pickle.dumps(Foreign()), pickle.dumps(("a", "tuple")),
+                through_the_module):
         entry.write_bytes(bad)
         assert parse_cache.load(TEXT, path) is None
         parse_text.cache_clear()
@@ -143,3 +155,67 @@ def test_an_editors_buffer_and_a_blanked_unit_are_not_kept(cache, tmp_path):
     assert entries(cache) == []
     assert check_paths([path]).errors == []  # a file as it is on disk is kept
     assert len(entries(cache)) == 1
+
+
+def test_every_shipped_tree_comes_back_node_for_node_with_its_classes(cache, monkeypatch):
+    """Spans and names are tuples that the unpickler rebuilds in C; every other node is
+    rebuilt by its constructor. Either way a kept tree is the grammar's tree, class for
+    class, not merely equal to it."""
+    for path in sorted(rules_dir().glob("*.nudge")):
+        text = path.read_text()
+        parse_text(text, path)
+        parse_text.cache_clear()
+        kept, fresh = parse_cache.load(text, path), fresh_parse(text, path, monkeypatch)
+        assert kept == fresh
+        assert [type(s) for s in spans(kept)] == [type(s) for s in spans(fresh)]
+        assert {type(s) for s in spans(kept)} == {ast.Span}
+        names = [item.name for item in kept.items if hasattr(item, "name")]
+        assert names and {type(name) for name in names} == {ast.Name}
+        assert [n.text for n in names] == [item.name.text for item in fresh.items
+                                           if hasattr(item, "name")]
+
+
+def test_a_span_or_name_is_made_by_name_not_by_position():
+    """A span is a tuple: `Span(path, line, ...)` would be a mistake tuple() refuses, so
+    that no five-argument call makes a span of the wrong length."""
+    with pytest.raises(TypeError):
+        ast.Span(Path("a.nudge"), 1, 2, 1, 5)
+    span = ast.Span.at(Path("a.nudge"), 1, 2, 1, 5)
+    assert (span.path, span.line, span.column, span.end_line, span.end_column) == (
+        Path("a.nudge"), 1, 2, 1, 5)
+    assert repr(span) == ("Span(path=PosixPath('a.nudge'), line=1, column=2, end_line=1, "
+                          "end_column=5)")
+    name = ast.Name.of("width", span)
+    assert (name.text, name.span) == ("width", span)
+    assert pickle.loads(pickle.dumps(name)) == name and type(pickle.loads(pickle.dumps(name))) \
+        is ast.Name
+
+
+def test_a_run_whose_trees_are_all_kept_never_imports_lark(cache):
+    """The grammar is only for texts never seen: lark (and its regular-expression checks)
+    is not imported by a later load of the same files."""
+    probe = ("import sys\nfrom nudge.dsl import load_program\nfrom nudge.rules import "
+             "rules_dir\nload_program([rules_dir()])\nprint('lark' in sys.modules)")
+    env = {**os.environ, "NUDGE_CACHE_DIR": str(cache), "NUDGE_PARSE_CACHE": "1"}
+    runs = [subprocess.run([sys.executable, "-c", probe], env=env, check=True,
+                           capture_output=True, text=True).stdout.split()[-1]
+            for _ in range(2)]
+    assert runs == ["True", "False"]  # the first run parses and keeps; the second reads back
+
+
+def test_a_tree_read_back_is_freed_by_reference_counting(cache, tmp_path):
+    """No reference cycle holds a kept tree: once dropped it is gone at once, even where the
+    collector never looks (a large load freezes what it built: gc_pause.py)."""
+    path = tmp_path / "width.nudge"
+    parse_text(TEXT, path)
+    gc.collect()
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        tree = parse_cache.load(TEXT, path)
+        assert tree is not None
+        del tree
+        assert gc.collect() == 0
+    finally:
+        if enabled:
+            gc.enable()
