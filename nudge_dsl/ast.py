@@ -13,6 +13,29 @@ from operator import itemgetter
 from pathlib import Path
 
 
+class _Node:
+    """Equality, hash and repr for every dataclass node, written once: the dataclass
+    decorator would generate and compile each of them for each of the 28 node classes at
+    import (a third of this module's import time, which every command pays)."""
+
+    __slots__ = ()
+
+    def _fields(self) -> tuple:
+        return tuple([getattr(self, name) for name in self.__match_args__])
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    def __hash__(self):
+        return hash(self._fields())
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{name}={getattr(self, name)!r}" for name in self.__match_args__)
+        return f"{type(self).__name__}({inner})"
+
+
 class Span(tuple):
     """Where a node stands in its file: 1-based lines and columns, end exclusive.
 
@@ -58,8 +81,8 @@ class Name(tuple):
         return f"Name(text={self.text!r}, span={self.span!r})"
 
 
-@dataclass(frozen=True, slots=True)
-class TuneRange:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class TuneRange(_Node):
     """`tune [low, high]` after a number: where a tuner may move it. A bound written bare
     has unit None and takes the number's unit."""
 
@@ -72,8 +95,8 @@ class TuneRange:
     high_span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Quantity:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Quantity(_Node):
     """A number as written, with its unit symbol (None when written bare). `number` is the
     span of the digits alone, which a tuner rewrites in place."""
 
@@ -84,20 +107,20 @@ class Quantity:
     number: Span | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class Use:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Use(_Node):
     target: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Logic:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Logic(_Node):
     name: Name
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SetDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SetDecl(_Node):
     name: Name
     shape: Name
     args: tuple[Quantity, ...]
@@ -107,37 +130,37 @@ class SetDecl:
 # ---- expressions (family coordinates, computed features) ---------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Ref:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Ref(_Node):
     """A parameter named in an expression."""
 
     name: Name
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Call:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Call(_Node):
     function: Name
     args: tuple[Expr, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Unary:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Unary(_Node):
     operand: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Binary:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Binary(_Node):
     op: str  # + - * /
     left: Expr
     right: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Geometry:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Geometry(_Node):
     """A geometric primitive of a computed feature, read on a family drawn with the current
     parameters (`target` None means the path being traced now)."""
 
@@ -164,8 +187,8 @@ def walk_expr(expr: Expr):
         yield from walk_expr(expr.right)
 
 
-@dataclass(frozen=True, slots=True)
-class FeatureDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class FeatureDecl(_Node):
     """A named input. Numeric features have a domain and fuzzy sets; categorical ones a list
     of values, each of which is also its own crisp set. A feature with a `definition` is
     computed from the families' geometry instead of being published by preprocessing."""
@@ -185,8 +208,8 @@ class FeatureDecl:
         return self.domain is None
 
 
-@dataclass(frozen=True, slots=True)
-class ParameterDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class ParameterDecl(_Node):
     """A trajectory parameter that agents may act on, with its allowed range."""
 
     name: Name
@@ -199,8 +222,8 @@ class ParameterDecl:
 # ---- families ------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class VertexDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class VertexDecl(_Node):
     corner: bool  # `corner` (the operator sees a corner) or `point`
     name: Name
     x: Expr
@@ -208,8 +231,8 @@ class VertexDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SegmentDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SegmentDecl(_Node):
     name: Name
     start: Name
     end: Name
@@ -217,23 +240,23 @@ class SegmentDecl:
     around: tuple[Expr, Expr] | None = None  # an arc about this centre
 
 
-@dataclass(frozen=True, slots=True)
-class LimitDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class LimitDecl(_Node):
     parameter: Name
     side: str  # "most" or "least"
     bound: Expr
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class FamilySetting:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class FamilySetting(_Node):
     key: Name
     value: Quantity | str | tuple[Name, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class FamilyDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class FamilyDecl(_Node):
     name: Name
     doc: str | None
     flags: tuple[Name, ...]  # `closed` / `open`
@@ -244,8 +267,8 @@ class FamilyDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class WorkspaceDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class WorkspaceDecl(_Node):
     """The part of the path plane every family must stay inside, as an x and a z range."""
 
     doc: str | None
@@ -254,8 +277,8 @@ class WorkspaceDecl:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Test:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Test(_Node):
     """`feature is [not] [hedges] set`."""
 
     feature: Name
@@ -265,20 +288,20 @@ class Test:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Not:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Not(_Node):
     operand: Condition
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class And:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class And(_Node):
     operands: tuple[Condition, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Or:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Or(_Node):
     operands: tuple[Condition, ...]
     span: Span
 
@@ -286,8 +309,8 @@ class Or:
 Condition = Test | Not | And | Or
 
 
-@dataclass(frozen=True, slots=True)
-class Confidence:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Confidence(_Node):
     """`excite`, `inhibit`, `dampen` (toward zero) or `level` (a sensor's output value)."""
 
     verb: str
@@ -295,8 +318,8 @@ class Confidence:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Change:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Change(_Node):
     """A reflex's action: change a parameter at once, optionally scaled by a feature."""
 
     parameter: Name
@@ -310,8 +333,8 @@ class Change:
 Action = Confidence | Change
 
 
-@dataclass(frozen=True, slots=True)
-class Rule:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Rule(_Node):
     kind: str  # "rule" or "reflex"
     name: Name | None
     condition: Condition
@@ -324,15 +347,15 @@ class Rule:
         return self.name.text if self.name else f"{self.kind}{index + 1}@{self.span.line}"
 
 
-@dataclass(frozen=True, slots=True)
-class Setting:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Setting(_Node):
     key: Name
     value: Quantity | Name | Action
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class AgentDecl:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class AgentDecl(_Node):
     kind: str  # "shape", "parameter", "signed", "sensor"
     name: Name
     doc: str | None
@@ -344,8 +367,8 @@ class AgentDecl:
 Item = Use | Logic | FeatureDecl | ParameterDecl | AgentDecl | FamilyDecl | WorkspaceDecl
 
 
-@dataclass(frozen=True, slots=True)
-class RuleFile:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class RuleFile(_Node):
     path: Path
     text: str
     items: tuple[Item, ...] = field(default=())
@@ -384,7 +407,7 @@ def _rebuilt_by_constructor(node) -> tuple:
     otherwise restores each node field by field through `dataclasses.fields` (1.5 ms for a
     shape file's 330 nodes here); one call of the generated `__init__` takes half that,
     which is what reading back a kept tree costs (parse_cache.py)."""
-    return type(node), tuple([getattr(node, name) for name in node.__match_args__])
+    return type(node), node._fields()
 
 
 # Every class a syntax tree is made of, by name: all a kept tree may name (parse_cache.py).
