@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import sys
 from functools import cache
 from pathlib import Path
@@ -68,10 +67,6 @@ def store(key: tuple, verdicts: list[Verdict]) -> None:
     rows = [[code, message, where.line, where.column, where.end_line, where.end_column]
             for code, message, where in verdicts]
     try:
-        entry = _entry(key)
-        entry.parent.mkdir(parents=True, exist_ok=True)
-        partial = entry.with_suffix(f".partial-{os.getpid()}")
-        partial.write_text(json.dumps(rows), encoding="utf-8")
-        os.replace(partial, entry)
+        parse_cache.write_whole(_entry(key), json.dumps(rows).encode("utf-8"))
     except OSError:
         return

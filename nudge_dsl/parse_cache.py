@@ -86,6 +86,15 @@ class _Unpickler(pickle.Unpickler):
         raise pickle.UnpicklingError(f"{module}.{name} is not part of a syntax tree")
 
 
+def write_whole(entry: Path, data: bytes) -> None:
+    """Write a cache entry so that it is whole or absent, even with several runs at once;
+    raises OSError (the caller's miss) when the folder is not writable."""
+    entry.parent.mkdir(parents=True, exist_ok=True)
+    partial = entry.with_suffix(f".partial-{os.getpid()}")
+    partial.write_bytes(data)
+    os.replace(partial, entry)
+
+
 def load(text: str, path: Path) -> ast.RuleFile | None:
     """The kept tree of this text, given `path`; None if there is none (or it is unusable)."""
     if not enabled():
@@ -105,9 +114,6 @@ def store(tree: ast.RuleFile) -> None:
     try:
         data = pickle.dumps(tree, protocol=pickle.HIGHEST_PROTOCOL)
         entry = _entry(tree.text)
-        entry.parent.mkdir(parents=True, exist_ok=True)
-        partial = entry.with_suffix(f".partial-{os.getpid()}")
-        partial.write_bytes(data)
-        os.replace(partial, entry)  # whole or absent, even with several runs at once
+        write_whole(entry, data)
     except (OSError, pickle.PicklingError, RecursionError):
         return
