@@ -12,9 +12,9 @@ import shutil
 from pathlib import Path
 from typing import TextIO
 
-from .runfolder import EVENTS_FILE as EVENTS
-from .runfolder import FIGURE_FILE as FIGURE
-from .runfolder import TRACE_FILE as TRACE
+from .run_files import EVENTS_FILE as EVENTS
+from .run_files import FIGURE_FILE as FIGURE
+from .run_files import TRACE_FILE as TRACE
 
 RUN_FILES = (EVENTS, TRACE, FIGURE)
 

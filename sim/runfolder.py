@@ -18,14 +18,14 @@ from typing import Any
 
 import numpy as np
 
+from .run_files import EVENTS_FILE, FIGURE_FILE, TRACE_FILE
+
 __all__ = [
-    "AGENT_KINDS", "CONFIDENCE_PREFIX", "EVENTS_FILE", "TRACE_FILE", "Impulse", "ParamChange",
+    "AGENT_KINDS", "CONFIDENCE_PREFIX", "EVENTS_FILE", "FIGURE_FILE", "TRACE_FILE", "Impulse",
+    "ParamChange",
     "Phase", "Run", "RunFormatError", "lap_window", "load_run", "read_events", "read_trace",
 ]
 
-EVENTS_FILE = "events.jsonl"
-TRACE_FILE = "trace.csv"
-FIGURE_FILE = "figure.png"  # drawn by nudge.sim.plots
 
 REQUIRED_COLUMNS = ("t", "x", "z", "x_ref", "z_ref", "fx", "fz")
 TEXT_COLUMNS = frozenset({"shape"})  # every other named column of the spec is numeric
