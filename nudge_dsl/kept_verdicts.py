@@ -49,14 +49,17 @@ def load(key: tuple, path: Path) -> list[Verdict] | None:
         return None
     try:
         rows = json.loads(_entry(key).read_text(encoding="utf-8"))
-        verdicts = [(code, message, ast.Span.at(path, *where)) for code, message, *where in rows]
-    except Exception:  # noqa: BLE001 - missing or corrupt: draw again
+    except (OSError, ValueError):  # missing or corrupt: draw again
         return None
-    if all(isinstance(code, str) and isinstance(message, str) and len(where) == 5
-           and all(isinstance(number, int) for number in where[1:])
-           for code, message, where in verdicts):
-        return verdicts
-    return None
+    if not isinstance(rows, list) or not all(map(_is_row, rows)):
+        return None
+    return [(code, message, ast.Span.at(path, *where)) for code, message, *where in rows]
+
+
+def _is_row(row) -> bool:
+    """[code, message, line, column, end_line, end_column], as `store` writes it."""
+    return (isinstance(row, list) and len(row) == 6 and isinstance(row[0], str)
+            and isinstance(row[1], str) and all(type(number) is int for number in row[2:]))
 
 
 def store(key: tuple, verdicts: list[Verdict]) -> None:
