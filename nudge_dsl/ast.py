@@ -81,6 +81,43 @@ class Name(tuple):
         return f"Name(text={self.text!r}, span={self.span!r})"
 
 
+class _TupleNode(tuple):
+    """A node that is a tuple of its fields, for the reason `Span` is one: conditions,
+    rules, quantities and confidences are nine in ten of a tree's other nodes, and a tuple
+    with no constructor of its own is rebuilt from a kept tree by the unpickler's C code,
+    with no Python call. Made with `Cls.of(field, ...)`, every field given in order. Unlike
+    a plain tuple, it equals only a node of its own class (an `And` is never the `Or` of
+    the same operands)."""
+
+    __slots__ = ()
+    __match_args__: tuple[str, ...] = ()
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        for index, name in enumerate(cls.__match_args__):
+            setattr(cls, name, property(itemgetter(index)))
+
+    @classmethod
+    def of(cls, *fields):
+        if len(fields) != len(cls.__match_args__):
+            raise TypeError(f"{cls.__name__}.of takes {len(cls.__match_args__)} fields "
+                            f"({', '.join(cls.__match_args__)}), got {len(fields)}")
+        return tuple.__new__(cls, fields)
+
+    def __eq__(self, other):
+        return type(other) is type(self) and tuple.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self == other
+
+    __hash__ = tuple.__hash__
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{name}={value!r}" for name, value in zip(self.__match_args__, self,
+                                                                      strict=True))
+        return f"{type(self).__name__}({inner})"
+
+
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
 class TuneRange(_Node):
     """`tune [low, high]` after a number: where a tuner may move it. A bound written bare
@@ -95,16 +132,18 @@ class TuneRange(_Node):
     high_span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Quantity(_Node):
+class Quantity(_TupleNode):
     """A number as written, with its unit symbol (None when written bare). `number` is the
-    span of the digits alone, which a tuner rewrites in place."""
+    span of the digits alone, which a tuner rewrites in place. A tuple node:
+    `Quantity.of(value, unit, span, tune, number)`."""
 
+    __slots__ = ()
+    __match_args__ = ("value", "unit", "span", "tune", "number")
     value: float
     unit: str | None
     span: Span
-    tune: TuneRange | None = None
-    number: Span | None = None
+    tune: TuneRange | None
+    number: Span | None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -277,10 +316,11 @@ class WorkspaceDecl(_Node):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Test(_Node):
-    """`feature is [not] [hedges] set`."""
+class Test(_TupleNode):
+    """`feature is [not] [hedges] set`. Conditions are tuple nodes: `Test.of(...)`."""
 
+    __slots__ = ()
+    __match_args__ = ("feature", "negated", "hedges", "set", "span")
     feature: Name
     negated: bool
     hedges: tuple[Name, ...]
@@ -288,20 +328,23 @@ class Test(_Node):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Not(_Node):
+class Not(_TupleNode):
+    __slots__ = ()
+    __match_args__ = ("operand", "span")
     operand: Condition
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class And(_Node):
+class And(_TupleNode):
+    __slots__ = ()
+    __match_args__ = ("operands", "span")
     operands: tuple[Condition, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Or(_Node):
+class Or(_TupleNode):
+    __slots__ = ()
+    __match_args__ = ("operands", "span")
     operands: tuple[Condition, ...]
     span: Span
 
@@ -309,10 +352,12 @@ class Or(_Node):
 Condition = Test | Not | And | Or
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Confidence(_Node):
-    """`excite`, `inhibit`, `dampen` (toward zero) or `level` (a sensor's output value)."""
+class Confidence(_TupleNode):
+    """`excite`, `inhibit`, `dampen` (toward zero) or `level` (a sensor's output value).
+    A tuple node: `Confidence.of(verb, amount, span)`."""
 
+    __slots__ = ()
+    __match_args__ = ("verb", "amount", "span")
     verb: str
     amount: Quantity
     span: Span
@@ -333,8 +378,11 @@ class Change(_Node):
 Action = Confidence | Change
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Rule(_Node):
+class Rule(_TupleNode):
+    """A tuple node: `Rule.of(kind, name, condition, action, weight, span)`."""
+
+    __slots__ = ()
+    __match_args__ = ("kind", "name", "condition", "action", "weight", "span")
     kind: str  # "rule" or "reflex"
     name: Name | None
     condition: Condition
@@ -347,8 +395,11 @@ class Rule(_Node):
         return self.name.text if self.name else f"{self.kind}{index + 1}@{self.span.line}"
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
-class Setting(_Node):
+class Setting(_TupleNode):
+    """A tuple node: `Setting.of(key, value, span)`."""
+
+    __slots__ = ()
+    __match_args__ = ("key", "value", "span")
     key: Name
     value: Quantity | Name | Action
     span: Span
@@ -377,15 +428,21 @@ class RuleFile(_Node):
         return [item for item in self.items if isinstance(item, kind)]
 
 
-def walk_tests(condition: Condition):
-    """Every `Test` leaf of a condition, left to right."""
-    if isinstance(condition, Test):
-        yield condition
-    elif isinstance(condition, Not):
-        yield from walk_tests(condition.operand)
-    else:
-        for operand in condition.operands:
-            yield from walk_tests(operand)
+def walk_tests(condition: Condition) -> list[Test]:
+    """Every `Test` leaf of a condition, left to right. A list built with one stack, not
+    nested generators: the checker walks every rule (400,000 calls for 10,000 agents)."""
+    found: list[Test] = []
+    stack = [condition]
+    while stack:
+        node = stack.pop()
+        kind = type(node)
+        if kind is Test:
+            found.append(node)
+        elif kind is Not:
+            stack.append(node.operand)
+        else:
+            stack.extend(reversed(node.operands))
+    return found
 
 
 def quantities(node):
@@ -414,11 +471,12 @@ def _rebuilt_by_constructor(node) -> tuple:
 NODE_CLASSES: dict[str, type] = {
     value.__name__: value for value in list(vars().values())
     if isinstance(value, type) and value.__module__ == __name__
-    and (dataclasses.is_dataclass(value) or value in (Span, Name))}
+    and (dataclasses.is_dataclass(value) or value in (Span, Name)
+         or (issubclass(value, _TupleNode) and value is not _TupleNode))}
 
 for _node_class in NODE_CLASSES.values():
     if not dataclasses.is_dataclass(_node_class):
-        continue  # Span and Name: tuples, which pickle in C
+        continue  # Span, Name and the tuple nodes: tuples, which pickle in C
     if any(not item.init or item.kw_only for item in dataclasses.fields(_node_class)):
         raise TypeError(f"{_node_class.__name__}: every field of a node must be a "
                         "positional constructor argument, for it to pickle as a call")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 from . import ast
 from .checker import Context, _range, defined_at, shown, suggest
 from .diagnostics import Edit, Fix, Note
@@ -32,12 +34,26 @@ KIND_WORDS = {"shape": "shape", "parameter": "parameter", "signed": "signed para
               "sensor": "sensor"}
 
 
+@dataclass(slots=True)
+class _CleanTests:
+    """What checking a test found, kept so that each is checked once: what a test says
+    depends only on its words and on what its file can see, and a network's agents test
+    the same few (10,000 agents make 300,000 tests). `words` is program-wide: the feature of
+    each test's words (feature, set, hedges) that checked without a word said where it was
+    visible; `visible` is for the file being checked: whether it sees each feature."""
+
+    words: dict[tuple, str] = field(default_factory=dict)
+    visible: dict[str, bool] = field(default_factory=dict)
+
+
 def check_agents(ctx: Context) -> None:
+    clean = _CleanTests()
     for rule_file in ctx.loaded.files:
         logic = _file_logic(ctx, rule_file)
+        clean.visible = {}  # a new file sees other names
         for item in rule_file.items:
             if isinstance(item, ast.AgentDecl):
-                agent = _agent(ctx, item, logic)
+                agent = _agent(ctx, item, logic, clean)
                 if agent is not None and item.name.text not in ctx.program.agents:
                     ctx.program.agents[item.name.text] = agent
 
@@ -53,7 +69,8 @@ def _file_logic(ctx: Context, rule_file: ast.RuleFile) -> str:
     return "min_max"
 
 
-def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
+def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str, clean: _CleanTests
+           ) -> Agent | None:
     before = len(ctx.diagnostics)
     kind_word = KIND_WORDS[decl.kind]
     given: dict[str, ast.Setting] = {}
@@ -79,7 +96,7 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str) -> Agent | None:
     parameter = ctx.program.parameters.get(values.get("parameter") or "")
     if "step" in given:
         values["step"] = _step(ctx, decl, given["step"], parameter)
-    rules = tuple(_rule(ctx, decl, rule, i) for i, rule in enumerate(decl.rules))
+    rules = tuple(_rule(ctx, decl, rule, i, clean) for i, rule in enumerate(decl.rules))
     labels: set[str] = set()
     for rule in decl.rules:
         if rule.name is not None:
@@ -270,9 +287,10 @@ def _unit_interval(ctx: Context, quantity: ast.Quantity, what: str,
     return number
 
 
-def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> CheckedRule | None:
+def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int,
+          clean: _CleanTests) -> CheckedRule | None:
     before = len(ctx.diagnostics)
-    features = [name for name in (_test(ctx, t) for t in ast.walk_tests(rule.condition)) if name]
+    features = _features(ctx, rule.condition, clean)
     label = f"{decl.name.text}.{rule.label(index)}"
     weight = 1.0 if rule.weight is None else _unit_interval(ctx, rule.weight, "a rule weight",
                                                             f"{label}.weight")
@@ -299,6 +317,32 @@ def _rule(ctx: Context, decl: ast.AgentDecl, rule: ast.Rule, index: int) -> Chec
         return None
     return CheckedRule(rule.label(index), rule.kind, rule.condition, verb, amount or 0.0,
                        weight, reflex, tuple(dict.fromkeys(features)), rule)
+
+
+def _features(ctx: Context, condition: ast.Condition, clean: _CleanTests) -> list[str]:
+    """The feature each test of the condition reads (a test in error reads none). A test
+    whose words checked clean before is only asked whether its file sees the feature; a
+    test that said anything is checked in full wherever it stands."""
+    features = []
+    for test in ast.walk_tests(condition):
+        hedges = test.hedges
+        words = (test.feature.text, test.set.text,
+                 tuple([h.text for h in hedges]) if hedges else ())
+        name = clean.words.get(words)
+        if name is not None:
+            seen = clean.visible.get(name)
+            if seen is None:
+                seen = clean.visible[name] = ctx.visible(name, test.feature.span)
+            if seen:
+                features.append(name)
+                continue
+        before = len(ctx.diagnostics)
+        name = _test(ctx, test)
+        if name is not None and len(ctx.diagnostics) == before:
+            clean.words[words] = name  # it checked clean, so its file sees the feature
+        if name:
+            features.append(name)
+    return features
 
 
 def _test(ctx: Context, test: ast.Test) -> str | None:

@@ -148,7 +148,7 @@ def _family(ctx: Context, decl: ast.FamilyDecl) -> Family | None:
 def _uses(ctx: Context, setting: ast.FamilySetting | None) -> list[str]:
     if setting is None:
         return []
-    if not isinstance(setting.value, tuple):
+    if type(setting.value) is not tuple:  # a list of names (a Quantity is a tuple node)
         ctx.error("E113", f"'uses' expects {FAMILY_SETTINGS['uses']}", setting.span)
         return []
     uses = []

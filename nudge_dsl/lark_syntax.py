@@ -244,9 +244,8 @@ class _ToAst(Transformer):
         number, unit, tune = children
         # the quantity's own span stops at its unit: a diagnostic about the value points at
         # the value, one about its range at the range
-        return ast.Quantity(float(number), str(unit) if unit is not None else None,
-                            self._written(number, unit), tune=tune,
-                            number=_tspan(self.path, number))
+        return ast.Quantity.of(float(number), str(unit) if unit is not None else None,
+                               self._written(number, unit), tune, _tspan(self.path, number))
 
     def tune_range(self, meta, children):
         low, low_unit, high, high_unit = children
@@ -430,15 +429,15 @@ class _ToAst(Transformer):
         key, value = children
         if isinstance(value, Token):
             value = self._name(value)
-        return ast.Setting(self._name(key), value, _span(self.path, meta))
+        return ast.Setting.of(self._name(key), value, _span(self.path, meta))
 
     def rule(self, meta, children):
         kind, name, condition, action, _weight_kw, weight = children
-        return ast.Rule(str(kind), self._name(name) if name is not None else None, condition,
-                        action, weight, _span(self.path, meta))
+        return ast.Rule.of(str(kind), self._name(name) if name is not None else None,
+                           condition, action, weight, _span(self.path, meta))
 
     def _confidence(self, verb: str, meta, children):
-        return ast.Confidence(verb, children[0], _span(self.path, meta))
+        return ast.Confidence.of(verb, children[0], _span(self.path, meta))
 
     def excite(self, meta, children):
         return self._confidence("excite", meta, children)
@@ -467,19 +466,19 @@ class _ToAst(Transformer):
     def test(self, meta, children):
         feature, negated, *rest = children
         *hedges, set_name = rest
-        return ast.Test(self._name(feature), negated is not None,
-                        tuple(self._name(h) for h in hedges), self._name(set_name),
-                        _span(self.path, meta))
+        return ast.Test.of(self._name(feature), negated is not None,
+                           tuple(self._name(h) for h in hedges), self._name(set_name),
+                           _span(self.path, meta))
 
     def not_(self, meta, children):
-        return ast.Not(children[0], _span(self.path, meta))
+        return ast.Not.of(children[0], _span(self.path, meta))
 
     def and_(self, meta, children):
         if len(children) == 1:
             return children[0]
-        return ast.And(tuple(children), _span(self.path, meta))
+        return ast.And.of(tuple(children), _span(self.path, meta))
 
     def or_(self, meta, children):
         if len(children) == 1:
             return children[0]
-        return ast.Or(tuple(children), _span(self.path, meta))
+        return ast.Or.of(tuple(children), _span(self.path, meta))

@@ -314,7 +314,7 @@ def _clash(condition: ast.Condition, features: dict[str, Feature]) -> list[ast.C
         return parts
 
     def dead(subset: list[ast.Condition]) -> bool:
-        sub = subset[0] if len(subset) == 1 else ast.And(tuple(subset), condition.span)
+        sub = subset[0] if len(subset) == 1 else ast.And.of(tuple(subset), condition.span)
         return _can_fire(sub, _RuleSpace(sub, features)) is False
 
     kept = list(parts)

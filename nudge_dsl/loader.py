@@ -30,15 +30,26 @@ class Loaded:
     # where an unknown unit was read past: (line, column) of the word, by display path
     unknown_units: dict[Path, set[tuple[int, int]]] = field(default_factory=dict)
     _scopes: dict[Path, set[Path]] = field(default_factory=dict)  # asked for every name
-    _resolved: dict[Path, Path] = field(default_factory=dict)
+    _resolved: dict[Path, Path] = field(default_factory=dict)  # files and folders
     unsaved: bool = False  # some text came from an overlay (an editor's buffer), not a file
 
     def resolve(self, path: Path) -> Path:
         """`path.resolve()`, once per path and load: the loader, the scopes and the checker
-        each ask it of every file, and a resolve reads every folder of the path."""
+        each ask it of every file. A resolve reads every folder of the path (a dozen system
+        calls and 20 us here), so a file that is no symbolic link is its folder's resolution,
+        made once per folder, and its name: one system call."""
         cached = self._resolved.get(path)
         if cached is None:
-            cached = self._resolved[path] = path.resolve()
+            name = path.name
+            if name in ("", ".", "..") or os.path.islink(path):
+                cached = path.resolve()
+            else:
+                folder = path.parent
+                resolved_folder = self._resolved.get(folder)
+                if resolved_folder is None:
+                    resolved_folder = self._resolved[folder] = folder.resolve()
+                cached = resolved_folder / name
+            self._resolved[path] = cached
         return cached
 
     def unit_was_unknown(self, span: ast.Span) -> bool:
@@ -79,11 +90,16 @@ def expand(paths: Iterable[Path], overlay: dict[Path, str] | None = None) -> lis
     out: list[Path] = []
     for path in paths:
         if path.is_dir():
+            # in the order of the files' `Path`s, sorted as strings (by their parts below
+            # `path`, as a `Path` compares): 10,000 `Path` comparisons cost 60 ms
             found = []
             for folder, subfolders, names in os.walk(path):
                 subfolders.sort()
-                found.extend(Path(folder) / n for n in names if n.endswith(".nudge"))
-            out.extend(sorted(found))
+                below = os.path.relpath(folder, path)
+                parts = () if below == "." else tuple(below.split(os.sep))
+                found.extend(((*parts, n), folder, n) for n in names if n.endswith(".nudge"))
+            found.sort()
+            out.extend(Path(folder, name) for _, folder, name in found)
         elif os.path.lexists(path) or (overlay and _key(path) in overlay):
             out.append(path)
         else:
@@ -118,8 +134,10 @@ def load(paths: Iterable[Path], *, roots: Iterable[Path] = (),
     done: dict[Path, ast.RuleFile | None] = {}
     allowed = [*roots_of(paths), *(Path(r).resolve() for r in roots)]
     overlay = overlay or {}
+    targets: dict[tuple[Path, str], tuple[Path, Path, bool]] = {}
     for path in expand(paths, overlay):
-        _load_one(path, loaded, done, stack=[], allowed=allowed, overlay=overlay)
+        _load_one(path, loaded, done, stack=[], allowed=allowed, overlay=overlay,
+                  targets=targets)
     return loaded
 
 
@@ -142,9 +160,29 @@ def _unreadable(path: Path) -> str | None:
     return None
 
 
+def _use_target(path: Path, target: str, allowed: list[Path],
+                targets: dict[tuple[Path, str], tuple[Path, Path, bool]], loaded: Loaded
+                ) -> tuple[Path, Path, bool]:
+    """What `use "target"` in `path` names: (the path as written, resolved, inside the
+    allowed folders). Once per folder and target: a large network's every file uses the
+    same few."""
+    memo_key = (path.parent, target)
+    found = targets.get(memo_key)
+    if found is None:
+        written = path.parent / target
+        try:
+            resolved = loaded.resolve(written)
+        except (OSError, RuntimeError):
+            resolved = written.absolute()
+        inside = any(resolved.is_relative_to(root) for root in allowed)
+        found = targets[memo_key] = (written, resolved, inside)
+    return found
+
+
 def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
-              allowed: list[Path], overlay: dict[Path, str]) -> None:
-    in_memory = overlay.get(_key(path))
+              allowed: list[Path], overlay: dict[Path, str],
+              targets: dict[tuple[Path, str], tuple[Path, Path, bool]]) -> None:
+    in_memory = overlay.get(_key(path)) if overlay else None
     if in_memory is not None:
         loaded.unsaved = True
     problem = None if in_memory is not None else _unreadable(path)
@@ -180,12 +218,8 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
     done[key] = rule_file
     loaded.uses[key] = []
     for use in rule_file.of_type(ast.Use):
-        target = path.parent / use.target
-        try:
-            target_key = target.resolve()
-        except (OSError, RuntimeError):
-            target_key = target.absolute()
-        if not any(target_key.is_relative_to(root) for root in allowed):
+        target, target_key, inside = _use_target(path, use.target, allowed, targets, loaded)
+        if not inside:
             loaded.diagnostics.append(Diagnostic(
                 "E124", f"'{_short(use.target)}' is outside the folders being checked; a rule file "
                 "may use files in its own folder tree (or the shipped rules), nothing else",
@@ -198,6 +232,9 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
             )
             loaded.diagnostics.append(Diagnostic("E111", f"include cycle: {cycle}", use.span))
             continue
+        if done.get(target_key) is not None:  # read and parsed already: only the edge is new
+            loaded.uses[key].append(target_key)
+            continue
         try:
             found = _key(target) in overlay or target.is_file()
         except OSError:  # a name too long for the file system, say
@@ -208,6 +245,7 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
                 use.span))
             continue
         loaded.uses[key].append(target_key)
-        _load_one(target, loaded, done, chain, allowed=allowed, overlay=overlay)
+        _load_one(target, loaded, done, chain, allowed=allowed, overlay=overlay,
+                  targets=targets)
     # After its includes, so that a definition repeated here is the one reported twice.
     loaded.files.append(rule_file)

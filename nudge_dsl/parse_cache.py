@@ -56,9 +56,11 @@ def _code_digest() -> bytes:
     return digest.digest()
 
 
-def _entry(text: str) -> Path:
+def _entry(text: str) -> str:
+    """The entry's file name: a string, joined by `os.path` (as `Path`s, the joins were
+    three quarters of the cost of a lookup, which a load makes for every file)."""
     key = hashlib.sha256(_code_digest() + text.encode("utf-8")).hexdigest()
-    return cache_base() / FOLDER / key[:2] / f"{key[2:]}.pickle"
+    return os.path.join(cache_base(), FOLDER, key[:2], f"{key[2:]}.pickle")
 
 
 class _Unpickler(pickle.Unpickler):
@@ -100,7 +102,8 @@ def load(text: str, path: Path) -> ast.RuleFile | None:
     if not enabled():
         return None
     try:
-        data = _entry(text).read_bytes()
+        with open(_entry(text), "rb") as kept:
+            data = kept.read()
         tree = _Unpickler(io.BytesIO(data), path).load()
     except Exception:  # noqa: BLE001 - a missing, corrupt or foreign entry is only a miss
         return None
@@ -113,7 +116,6 @@ def store(tree: ast.RuleFile) -> None:
         return
     try:
         data = pickle.dumps(tree, protocol=pickle.HIGHEST_PROTOCOL)
-        entry = _entry(tree.text)
-        write_whole(entry, data)
+        write_whole(Path(_entry(tree.text)), data)
     except (OSError, pickle.PicklingError, RecursionError):
         return

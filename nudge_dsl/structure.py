@@ -13,19 +13,27 @@ from .model import Agent
 
 
 def condition_key(node: ast.Condition, logic: str) -> tuple:
-    """The structure of a condition without its positions: equal keys evaluate equally."""
-    if isinstance(node, ast.Test):
-        return ("is", node.feature.text, node.negated, tuple(h.text for h in node.hedges),
-                node.set.text)
-    if isinstance(node, ast.Not):
+    """The structure of a condition without its positions: equal keys evaluate equally.
+    Dispatched on the exact class, with no generators: compiling 10,000 agents asks it of
+    400,000 nodes."""
+    kind = type(node)
+    if kind is _TEST:
+        hedges = node.hedges
+        return ("is", node.feature.text, node.negated,
+                tuple([h.text for h in hedges]) if hedges else (), node.set.text)
+    if kind is _NOT:
         return ("not", condition_key(node.operand, logic))
-    kind = "and" if isinstance(node, ast.And) else "or"
-    return (kind, logic, tuple(condition_key(o, logic) for o in node.operands))
+    return ("and" if kind is _AND else "or", logic,
+            tuple([condition_key(o, logic) for o in node.operands]))
+
+
+_TEST, _NOT, _AND = ast.Test, ast.Not, ast.And
 
 
 def agent_key(agent: Agent) -> tuple:
     """Everything the generated code of an agent reads (see `compiler._emit_agent`). Numbers
     are keyed by their repr, as the code writes them: -0.0 and 0.0 are not the same code."""
-    return (agent.kind, agent.logic, repr(agent.otherwise), repr(agent.reflex_level), tuple(
-        (condition_key(r.condition, agent.logic), r.verb, repr(r.amount), repr(r.weight),
-         repr(r.reflex), r.features) for r in agent.rules))
+    logic = agent.logic
+    return (agent.kind, logic, repr(agent.otherwise), repr(agent.reflex_level), tuple([
+        (condition_key(r.condition, logic), r.verb, repr(r.amount), repr(r.weight),
+         repr(r.reflex), r.features) for r in agent.rules]))

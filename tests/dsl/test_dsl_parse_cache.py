@@ -6,6 +6,7 @@ from __future__ import annotations
 import gc
 import os
 import pickle
+import pickletools
 import subprocess
 import sys
 from pathlib import Path
@@ -53,6 +54,23 @@ def spans(node) -> list[ast.Span]:
         if isinstance(value, ast.Span):
             found.append(value)
         elif isinstance(value, (tuple, list, frozenset)):
+            for item in value:
+                walk(item)
+        elif hasattr(value, "__dataclass_fields__"):
+            for name in value.__dataclass_fields__:
+                walk(getattr(value, name))
+
+    walk(node)
+    return found
+
+
+def node_classes(node) -> list[type]:
+    """The class of every value in a tree, parents first."""
+    found = []
+
+    def walk(value) -> None:
+        found.append(type(value))
+        if isinstance(value, (tuple, list)):
             for item in value:
                 walk(item)
         elif hasattr(value, "__dataclass_fields__"):
@@ -167,6 +185,7 @@ def test_every_shipped_tree_comes_back_node_for_node_with_its_classes(cache, mon
         parse_text.cache_clear()
         kept, fresh = parse_cache.load(text, path), fresh_parse(text, path, monkeypatch)
         assert kept == fresh
+        assert node_classes(kept) == node_classes(fresh)
         assert [type(s) for s in spans(kept)] == [type(s) for s in spans(fresh)]
         assert {type(s) for s in spans(kept)} == {ast.Span}
         names = [item.name for item in kept.items if hasattr(item, "name")]
@@ -189,6 +208,64 @@ def test_a_span_or_name_is_made_by_name_not_by_position():
     assert (name.text, name.span) == ("width", span)
     assert pickle.loads(pickle.dumps(name)) == name and type(pickle.loads(pickle.dumps(name))) \
         is ast.Name
+
+
+def test_a_tuple_node_equals_only_its_own_class_and_takes_every_field():
+    span = ast.Span.at(Path("a.nudge"), 1, 1, 1, 9)
+    test = ast.Test.of(ast.Name.of("x", span), False, (), ast.Name.of("low", span), span)
+    both, either = ast.And.of((test, test), span), ast.Or.of((test, test), span)
+    assert both != either and not both == either and both != tuple(both)
+    again = ast.And.of((test, test), span)
+    assert both == again and hash(both) == hash(again) and not both != again
+    assert len({both, either, again}) == 2
+    with pytest.raises(TypeError, match="Quantity.of takes 5 fields"):
+        ast.Quantity.of(1.0, "cm", span)
+    amount = ast.Quantity.of(1.0, "cm", span, None, span)
+    assert (amount.value, amount.unit, amount.tune, amount.number) == (1.0, "cm", None, span)
+    assert repr(amount).startswith("Quantity(value=1.0, unit='cm', span=Span(")
+    assert pickle.loads(pickle.dumps(either)) == either
+    assert type(pickle.loads(pickle.dumps(either))) is ast.Or
+
+
+def test_a_quantity_where_a_list_of_names_is_expected_is_an_error_not_a_list(tmp_path):
+    """A quantity is a tuple node: a check that asks for a tuple of names must not take it
+    for one."""
+    (tmp_path / "f.nudge").write_text(
+        'parameter size in [1 cm, 50 cm]\nfamily s "x" {\n    uses: 5 cm\n'
+        "    corner a = (0 cm, 0 cm)\n    corner b = (5 cm, 0 cm)\n"
+        "    corner c = (0 cm, 5 cm)\n}\n")
+    result = check_paths([tmp_path])
+    assert [(d.code, d.span.line) for d in result.errors] == [("E113", 3)]
+
+
+def test_a_kept_agent_file_calls_no_constructor_but_its_few_dataclass_nodes():
+    """What makes reading back a kept tree fast: its conditions, rules, quantities and
+    confidences are rebuilt by the unpickler alone; only the other nodes (the agent, the
+    file, a `use`) are constructor calls."""
+    path = rules_dir() / "rectangle.nudge"
+    tree = fresh_parse_plain(path)
+    ops = [op.name for op, _, _ in pickletools.genops(
+        pickle.dumps(tree, protocol=pickle.HIGHEST_PROTOCOL))]
+    called = {id(node) for node in walk_nodes(tree) if hasattr(node, "__dataclass_fields__")}
+    assert len(called) <= 3
+    assert ops.count("REDUCE") == len(called) + 1  # and the file's path, once
+    assert ops.count("NEWOBJ") > 300
+
+
+def fresh_parse_plain(path: Path) -> ast.RuleFile:
+    from nudge.dsl.lark_syntax import parse_items
+
+    return ast.RuleFile(path, path.read_text(), tuple(parse_items(path.read_text(), path)))
+
+
+def walk_nodes(node):
+    yield node
+    if isinstance(node, tuple):
+        for item in node:
+            yield from walk_nodes(item)
+    elif hasattr(node, "__dataclass_fields__"):
+        for name in node.__dataclass_fields__:
+            yield from walk_nodes(getattr(node, name))
 
 
 def test_a_run_whose_trees_are_all_kept_never_imports_lark(cache):
