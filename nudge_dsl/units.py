@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 Dimension = tuple[int, int, int, int]  # m, kg, s, rad
 
@@ -69,8 +70,10 @@ class UnitError(ValueError):
     """An unknown unit symbol (the grammar lets through only known ones, so rarely seen)."""
 
 
+@lru_cache(maxsize=1024)
 def parse_unit(symbol: str | None) -> Unit:
-    """`None` (a bare number) is dimensionless; `a/b` and `/b` divide."""
+    """`None` (a bare number) is dimensionless; `a/b` and `/b` divide. Kept by symbol (a
+    unit is immutable): a large network's checker asks it of every number."""
     if symbol is None:
         return Unit("", 1.0, DIMENSIONLESS)
     numerator, _, denominator = symbol.partition("/")
