@@ -37,18 +37,19 @@ class Loaded:
         """`path.resolve()`, once per path and load: the loader, the scopes and the checker
         each ask it of every file. A resolve reads every folder of the path (a dozen system
         calls and 20 us here), so a file that is no symbolic link is its folder's resolution,
-        made once per folder, and its name: one system call."""
+        made once per folder, and its name: one system call. Not a path with `..` in it,
+        which resolves as text past a name that may be no folder (or missing), where the
+        system would not go: that one is resolved in full."""
         cached = self._resolved.get(path)
         if cached is None:
-            name = path.name
-            if name in ("", ".", "..") or os.path.islink(path):
+            if not _plain(path) or os.path.islink(path):
                 cached = path.resolve()
             else:
                 folder = path.parent
                 resolved_folder = self._resolved.get(folder)
                 if resolved_folder is None:
                     resolved_folder = self._resolved[folder] = folder.resolve()
-                cached = resolved_folder / name
+                cached = resolved_folder / path.name
             self._resolved[path] = cached
         return cached
 
@@ -74,6 +75,11 @@ class Loaded:
             seen.add(current)
             stack.extend(self.uses.get(current, ()))
         return seen
+
+
+def _plain(path: Path) -> bool:
+    """No `.` or `..` in the path, nor an empty name: a file name in a folder."""
+    return path.name not in ("", ".", "..") and ".." not in path.parts
 
 
 def _key(path: Path) -> Path:
@@ -232,7 +238,9 @@ def _load_one(path: Path, loaded: Loaded, done: dict, stack: list[Path], *,
             )
             loaded.diagnostics.append(Diagnostic("E111", f"include cycle: {cycle}", use.span))
             continue
-        if done.get(target_key) is not None:  # read and parsed already: only the edge is new
+        if done.get(target_key) is not None and _plain(target):
+            # read and parsed already: only the edge is new (not through `..`, which
+            # resolves as text where the system may find no file: asked below)
             loaded.uses[key].append(target_key)
             continue
         try:

@@ -105,3 +105,35 @@ def test_a_test_in_error_is_said_wherever_it_stands(tmp_path):
     result = check_paths([tmp_path])
     hedges = [(name, line) for c, name, line in codes(result) if c == "E103"]
     assert len(hedges) == 6 and len(set(hedges)) == 6, codes(result)
+
+
+def test_a_use_through_dot_dot_past_no_folder_is_not_found_whatever_was_loaded(tmp_path):
+    """`nowhere/..` resolves as text to the folder itself, but the system cannot go through
+    a folder that is missing (or a file): such a `use` names no file, even when the file it
+    would resolve to was loaded before."""
+    (tmp_path / "common.nudge").write_text(FEATURES)
+    (tmp_path / "a.nudge").write_text('use "common.nudge"\n')
+    (tmp_path / "b.nudge").write_text('use "nowhere/../common.nudge"\n')
+    (tmp_path / "c.nudge").write_text('use "a.nudge/../common.nudge"\n')
+    together = [c for c in codes(check_paths([tmp_path])) if c[0].startswith("E")]
+    alone = [c for c in codes(check_paths([tmp_path / "b.nudge", tmp_path / "c.nudge"]))
+             if c[0].startswith("E")]
+    assert together == alone == [("E112", "b.nudge", 1), ("E112", "c.nudge", 1)]
+
+
+def test_a_link_reached_through_dot_dot_is_still_held_to_where_it_leads(tmp_path):
+    """A link named after `nowhere/..` is resolved as `Path.resolve` does, so a `use` of it
+    is refused as outside the folders, on disk and in an editor's buffer alike."""
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "secret.nudge").write_text(FEATURES)
+    rules = tmp_path / "rules"
+    rules.mkdir()
+    (rules / "door.nudge").symlink_to(outside / "secret.nudge")
+    (rules / "a.nudge").write_text('use "nowhere/../door.nudge"\n')
+    loaded = Loaded()
+    assert loaded.resolve(rules / "nowhere" / ".." / "door.nudge") == (
+        rules / "nowhere" / ".." / "door.nudge").resolve()
+    for overlay in (None, {rules / "door.nudge": FEATURES}):
+        result = check_paths([rules / "a.nudge"], overlay=overlay)
+        assert [c for c, *_ in codes(result)] == ["E124"], (overlay, codes(result))
