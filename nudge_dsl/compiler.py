@@ -146,12 +146,18 @@ class CompiledNetwork:
         codes: dict[tuple, AgentCode] = {}  # by structure: copies of an agent share one
         self.agents = {}
         self._keys: list[int] = []
+        # agents whose rules' conditions are alike (their amounts may differ), numbered: the
+        # flattened network (`impulse_evaluator`) places such an agent's conditions once
+        conditions: dict[tuple, int] = {}
+        self._conditions: list[int] = []
         for name, agent in program.agents.items():
             key = agent_key(agent)
             code = codes.get(key)
             if code is None:
                 code = codes[key] = AgentCode(agent, program.features)
             self._keys.append(id(code))  # a small stand-in for the key, cheap to hash
+            alike = (agent.logic, tuple([rule[0] for rule in key[4]]))
+            self._conditions.append(conditions.setdefault(alike, len(conditions)))
             self.agents[name] = CompiledAgent(agent, program.features, code)
         self._network = None  # the one batch function, made at the first batch
         self._impulse = None  # the flattened network, made at the first `evaluate_impulse`
@@ -218,7 +224,7 @@ class CompiledNetwork:
             with gc_paused():
                 self._impulse = NetworkEvaluator(
                     [self.program.agents[name] for name in self.agents],
-                    self.program.features, self._keys)
+                    self.program.features, self._keys, self._conditions)
         return self._impulse
 
     def evaluate_impulse(self, features: Mapping[str, object]):

@@ -129,9 +129,12 @@ class NetworkEvaluator:
     """The flattened network; `__call__(features)` is one impulse through every agent."""
 
     def __init__(self, agents: list[Agent], features: dict[str, Feature],
-                 keys: list[object] | None = None):
+                 keys: list[object] | None = None, conditions: list[int] | None = None):
         """`keys`: for each agent, a stand-in for its `structure.agent_key`, if known;
-        agents with the same key have the same rules, which are then flattened once."""
+        agents with the same key have the same rules, which are then flattened once.
+        `conditions`: for each agent, a stand-in for its rules' `structure.condition_key`s
+        (with its logic), if known: agents alike in those have their conditions placed
+        once (their amounts may differ)."""
         self.names = tuple(a.name for a in agents)
         self.index = {name: i for i, name in enumerate(self.names)}
         self.labels = tuple(a.rule_labels for a in agents)
@@ -173,14 +176,17 @@ class NetworkEvaluator:
 
         rules = []  # (node, ok slot) per rule
         flattened: dict[object, list[tuple[int, int]]] = {}  # by agent key
-        for agent, agent_key in zip(agents, keys or [None] * len(agents), strict=True):
+        placed: dict[int, list[int]] = {}  # by `conditions`: each rule's condition node
+        for agent, agent_key, alike in zip(agents, keys or [None] * len(agents),
+                                           conditions or [None] * len(agents), strict=True):
             done = flattened.get(agent_key) if agent_key is not None else None
             if done is not None:
                 rules.extend(done)
                 continue
             mine = []
-            for rule in agent.rules:
-                n, _ = node(rule.condition, agent.logic)
+            known = placed.get(alike) if alike is not None else None
+            for j, rule in enumerate(agent.rules):
+                n = known[j] if known is not None else node(rule.condition, agent.logic)[0]
                 ok = oks.get(rule.features)
                 if ok is None:
                     ok = oks[rule.features] = len(outputs)
@@ -195,6 +201,8 @@ class NetworkEvaluator:
             rules.extend(mine)
             if agent_key is not None:
                 flattened[agent_key] = mine
+            if alike is not None and known is None:
+                placed[alike] = [n for n, _ in mine]
         self._source = em.source("def _leaves(f):", "(" + "".join(f"{o}, " for o in outputs)
                                  + ")")
         namespace: dict = {"_exp": math.exp, "_nan": math.nan}

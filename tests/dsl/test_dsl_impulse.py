@@ -184,7 +184,8 @@ def test_copies_share_their_code_and_give_the_same_numbers(tmp_path: Path):
 
 
 @pytest.mark.parametrize("change", ["excite 0.4=>excite 0.41", "very firm=>firm",
-                                    "inhibit 0.05=>excite 0.05", "is not ahead=>is ahead"])
+                                    "inhibit 0.05=>excite 0.05", "is not ahead=>is ahead",
+                                    "inhibit 0.05\n=>inhibit 0.05\n logic: product\n"])
 def test_an_agent_that_differs_gets_its_own_code(tmp_path: Path, change: str):
     program = load_program([copies(tmp_path, 3, change)])
     network = compile_program(program)
