@@ -21,7 +21,7 @@ from . import ast
 from .codegen import NUMPY, SCALAR, Emitter
 from .gc_pause import gc_paused
 from .model import Agent, Feature, Program
-from .structure import agent_key
+from .structure import agent_key, conditions_of
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,8 +156,7 @@ class CompiledNetwork:
             if code is None:
                 code = codes[key] = AgentCode(agent, program.features)
             self._keys.append(id(code))  # a small stand-in for the key, cheap to hash
-            alike = (agent.logic, tuple([rule[0] for rule in key[4]]))
-            self._conditions.append(conditions.setdefault(alike, len(conditions)))
+            self._conditions.append(conditions.setdefault(conditions_of(key), len(conditions)))
             self.agents[name] = CompiledAgent(agent, program.features, code)
         self._network = None  # the one batch function, made at the first batch
         self._impulse = None  # the flattened network, made at the first `evaluate_impulse`

@@ -37,3 +37,10 @@ def agent_key(agent: Agent) -> tuple:
     return (agent.kind, logic, repr(agent.otherwise), repr(agent.reflex_level), tuple([
         (condition_key(r.condition, logic), r.verb, repr(r.amount), repr(r.weight),
          repr(r.reflex), r.features) for r in agent.rules]))
+
+
+def conditions_of(key: tuple) -> tuple:
+    """The part of an `agent_key` its rules' conditions make, with its logic: agents alike
+    in it differ at most in their amounts, weights and reflexes, so their conditions are
+    the same nodes of a flattened network."""
+    return key[1], tuple([rule[0] for rule in key[4]])

@@ -46,39 +46,26 @@ def fresh_parse(text: str, path: Path, monkeypatch) -> ast.RuleFile:
         parse_text.cache_clear()
 
 
+def walk_nodes(node):
+    """Every value in a tree, parents first: into tuples (spans, names and tuple nodes
+    among them) and the fields of dataclass nodes."""
+    yield node
+    if isinstance(node, (tuple, list, frozenset)):
+        for item in node:
+            yield from walk_nodes(item)
+    elif hasattr(node, "__dataclass_fields__"):
+        for name in node.__dataclass_fields__:
+            yield from walk_nodes(getattr(node, name))
+
+
 def spans(node) -> list[ast.Span]:
     """Every span in a tree."""
-    found = []
-
-    def walk(value) -> None:
-        if isinstance(value, ast.Span):
-            found.append(value)
-        elif isinstance(value, (tuple, list, frozenset)):
-            for item in value:
-                walk(item)
-        elif hasattr(value, "__dataclass_fields__"):
-            for name in value.__dataclass_fields__:
-                walk(getattr(value, name))
-
-    walk(node)
-    return found
+    return [value for value in walk_nodes(node) if isinstance(value, ast.Span)]
 
 
 def node_classes(node) -> list[type]:
     """The class of every value in a tree, parents first."""
-    found = []
-
-    def walk(value) -> None:
-        found.append(type(value))
-        if isinstance(value, (tuple, list)):
-            for item in value:
-                walk(item)
-        elif hasattr(value, "__dataclass_fields__"):
-            for name in value.__dataclass_fields__:
-                walk(getattr(value, name))
-
-    walk(node)
-    return found
+    return [type(value) for value in walk_nodes(node)]
 
 
 def test_a_kept_tree_is_the_grammars_tree_under_the_path_it_is_loaded_for(cache, tmp_path,
@@ -256,16 +243,6 @@ def fresh_parse_plain(path: Path) -> ast.RuleFile:
     from nudge.dsl.lark_syntax import parse_items
 
     return ast.RuleFile(path, path.read_text(), tuple(parse_items(path.read_text(), path)))
-
-
-def walk_nodes(node):
-    yield node
-    if isinstance(node, tuple):
-        for item in node:
-            yield from walk_nodes(item)
-    elif hasattr(node, "__dataclass_fields__"):
-        for name in node.__dataclass_fields__:
-            yield from walk_nodes(getattr(node, name))
 
 
 def test_a_run_whose_trees_are_all_kept_never_imports_lark(cache):
