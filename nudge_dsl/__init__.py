@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .checker import check
-from .compiler import CompiledAgent, CompiledNetwork, Evaluation, OneEvaluation, compile_program
+from .compiler import CompiledAgent, CompiledNetwork, compile_program
 from .diagnostics import (
     CODES,
     Diagnostic,
@@ -26,6 +26,7 @@ from .diagnostics import (
     Severity,
     point_span,
 )
+from .evaluation import Evaluation, OneEvaluation
 from .gc_pause import gc_paused
 from .impulse import NetworkImpulse
 from .inputs import Provided

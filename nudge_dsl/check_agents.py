@@ -5,10 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from . import ast
-from .checker import Context, _range, defined_at, shown, suggest
+from .check_context import Context, defined_at, shown, written_range
+from .check_families import family_visible, unknown_family
 from .diagnostics import Edit, Fix, Note
 from .fuzzy import HEDGES, LOGICS
 from .model import Agent, CheckedRule, Otherwise, Reflex
+from .suggestions import suggest
 from .units import DIMENSIONLESS, TIME, parse_unit
 
 _ALL = {"shape", "parameter", "signed", "sensor"}
@@ -123,8 +125,6 @@ def _agent(ctx: Context, decl: ast.AgentDecl, file_logic: str, clean: _CleanTest
 
 def _votes_for(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting | None) -> None:
     """A shape agent votes for a declared family: its `votes_for`, else its own name."""
-    from .check_families import family_visible, unknown_family
-
     name = setting.value if setting is not None else decl.name
     if not isinstance(name, ast.Name):
         return  # reported as a malformed setting
@@ -166,9 +166,9 @@ def _step(ctx: Context, decl: ast.AgentDecl, setting: ast.Setting, parameter) ->
             fix = Fix(f"write '{meant}'", (Edit(setting.value.span, meant),), safe=False)
         ctx.error("E114", f"the step of '{parameter.name}' is {written}"
                   f"{'' if same else f' ({shown(abs(step), unit)})'}, more than its whole "
-                  f"range {_range(lo, hi, unit)} "
+                  f"range {written_range(lo, hi, unit)} "
                   f"({shown(hi - lo, unit)})", setting.value.span, help=help,
-                  notes=(Note(f"'{parameter.name}' is in {_range(lo, hi, unit)}",
+                  notes=(Note(f"'{parameter.name}' is in {written_range(lo, hi, unit)}",
                               parameter.decl.name.span),), fix=fix)
         return None
     if step is not None and (step <= 0 if decl.kind == "signed" else step == 0):

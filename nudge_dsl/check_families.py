@@ -13,11 +13,12 @@ import itertools
 import numpy as np
 
 from . import ast, kept_verdicts
-from .checker import Context, suggest
+from .check_context import Context
 from .expressions import PRIMITIVES, RELATIONS, Checked, Typer, compile_expr, words
 from .families import DrawError, Family, FamilyLimit, FamilyPiece, FamilyVertex
 from .model import Workspace
 from .planar import first_crossing, signed_area
+from .suggestions import suggest
 from .units import DIMENSIONLESS, LENGTH, parse_unit
 
 FAMILY_SETTINGS = {"uses": "the parameters it is drawn from, such as 'width, height'",

@@ -8,236 +8,25 @@ stops at the first one, so a user fixes a file in one go.
 
 from __future__ import annotations
 
-import difflib
 import math
-import re
-from collections import Counter
-from pathlib import Path
 
 from . import ast
+from .check_agents import check_agents
+from .check_context import Context, number_text, shown, with_article, written_range
+from .check_families import check_families
 from .diagnostics import Diagnostic, Edit, Fix, Note
 from .fuzzy import LOGICS, SHAPES, canonical
+from .inputs import check_inputs
 from .loader import Loaded
-from .model import Feature, FuzzySet, Parameter, Program, Tunable
-from .units import DIMENSIONLESS, TIME, Dimension, describe, example_unit, parse_unit
-
-_DID_YOU_MEAN = re.compile(r"did you mean '([A-Za-z_]\w*)'\?")
-
-
-class Context:
-    """What both passes share: the diagnostics so far and the definitions by name."""
-
-    def __init__(self, loaded: Loaded):
-        self.loaded = loaded
-        self.diagnostics: list[Diagnostic] = list(loaded.diagnostics)
-        self.program = Program(files=tuple(loaded.files))
-        self.origin: dict[str, Path] = {}  # definition name -> resolved file it lives in
-        self.family_origin: dict[str, Path] = {}  # families have a namespace of their own
-        self.untunable: set[ast.Span] = set()  # numbers whose `tune` is E123 (see `_untunable`)
-        self._tune_si: dict[ast.Span, tuple[float, float]] = {}  # checked ranges, in SI
-        # features declared but invalid (a bad domain): rules that read them say nothing more
-        self.broken: set[str] = set()
-        self.program_decls: dict[str, ast.FeatureDecl] = {}  # feature name -> declaration
-        self._units: dict[Path, Counter] = {}
-
-    def error(self, code: str, message: str, span: ast.Span, *, help: str | None = None,
-              notes: tuple[Note, ...] = (), fix: Fix | None = None) -> None:
-        if fix is None and help is None:
-            help, fix = self._rename(message, span)
-        self.diagnostics.append(Diagnostic(code, message, span, help, notes, fix))
-
-    def _rename(self, message: str, span: ast.Span) -> tuple[str | None, Fix | None]:
-        """A did-you-mean with one candidate, about the very word under the span, is a
-        certain fix: replace the word."""
-        match = _DID_YOU_MEAN.search(message)
-        if match is None or message.startswith("shape agent") or span.line != span.end_line:
-            return None, None
-        word = self.text_at(span)
-        if not word or f"'{word}'" not in message[:match.start()]:
-            return None, None
-        candidate = match.group(1)
-        if candidate == word:  # the name exists but this file cannot see it
-            return None, None
-        return (f"replace '{word}' with '{candidate}'",
-                Fix(f"replace '{word}' with '{candidate}'", (Edit(span, candidate),)))
-
-    def text_at(self, span: ast.Span) -> str | None:
-        """The source text of a one-line span."""
-        source = self.loaded.sources.get(span.path)
-        if source is None:
-            return None
-        lines = source.splitlines()
-        if not 1 <= span.line <= len(lines):
-            return None
-        return lines[span.line - 1][span.column - 1:span.end_column - 1]
-
-    def file_unit(self, path: Path, dimension: Dimension) -> tuple[str | None, bool]:
-        """The unit this file writes most for `dimension`, and whether it is the only one."""
-        if path not in self._units:
-            counts: Counter = Counter()
-            for rule_file in self.loaded.files:
-                if rule_file.path == path:
-                    for quantity in ast.quantities(rule_file.items):
-                        if quantity.unit is not None:
-                            counts[quantity.unit] += 1
-            self._units[path] = counts
-        found = [(n, u) for u, n in self._units[path].items()
-                 if parse_unit(u).dimension == dimension]
-        if not found:
-            return None, False
-        return max(found)[1], len(found) == 1
-
-    def si(self, quantity: ast.Quantity, dimension: Dimension, what: str, *,
-           unit: str | None = None, notes: tuple[Note, ...] = (),
-           certain: bool | None = None) -> float | None:
-        """The SI value of a quantity that must have `dimension`, else a diagnostic.
-        `unit`: the unit this place is written in (a feature's, a parameter's), for the fix;
-        `certain`: whether adding that unit is sure to mean what was meant (default: when
-        `unit` is given)."""
-        written_unit = parse_unit(quantity.unit)
-        if written_unit.dimension != dimension:
-            if quantity.unit is None and self.loaded.unit_was_unknown(quantity.span):
-                return None  # an unknown unit, reported where it is written
-            self._mismatch(quantity, dimension, what, unit, notes, certain)
-            return None
-        unit = written_unit
-        if quantity.tune is not None and quantity.number not in self.untunable:
-            self._tune_range(quantity, what)
-        return quantity.value * unit.scale
-
-    def _mismatch(self, quantity: ast.Quantity, dimension: Dimension, what: str,
-                  unit: str | None, notes: tuple[Note, ...],
-                  certain: bool | None = None) -> None:
-        """E106 with the unit to write: the place's own, else the one the file uses."""
-        written = f"{_fmt(quantity.value)} {quantity.unit}" if quantity.unit else _fmt(
-            quantity.value)
-        have = parse_unit(quantity.unit).dimension
-        certain = unit is not None if certain is None else certain
-        if unit is None:
-            unit, certain = self.file_unit(quantity.span.path, dimension)
-        unit = unit or example_unit(dimension)
-        help, fix = None, None
-        if dimension == DIMENSIONLESS:
-            hint = " (write it without a unit)"
-            help = f"write '{_fmt(quantity.value)}' without a unit"
-            fix = Fix(help, (Edit(quantity.span, _fmt(quantity.value)),), safe=False)
-        elif quantity.unit is None:
-            hint = f" (write it in {unit})"
-            help = f"write '{written} {unit}'"
-            end = quantity.span
-            at = ast.Span.at(end.path, end.end_line, end.end_column, end.end_line, end.end_column)
-            fix = Fix(f"add the unit '{unit}'", (Edit(at, f" {unit}"),), safe=certain)
-        else:
-            hint = f" (write it in {unit})"
-            help = f"{what} takes {_a(describe(dimension))}, such as '{_fmt(quantity.value)} " \
-                   f"{unit}'"
-        self.error("E106", f"{what} is {_a(describe(dimension))}, but '{written}' is "
-                   f"{_a(describe(have))}{hint}", quantity.span, help=help, notes=notes,
-                   fix=fix)
-
-    def _tune_range(self, quantity: ast.Quantity, what: str) -> None:
-        """Both ends of a `tune [low, high]` in the number's dimension, low below high, and
-        the number itself inside: a range checked here waits for `tunable`."""
-        tune, unit = quantity.tune, parse_unit(quantity.unit)
-        ends = []
-        for bound, symbol, span, end in ((tune.low, tune.low_unit, tune.low_span, "low"),
-                                         (tune.high, tune.high_unit, tune.high_span, "high")):
-            bound_unit = parse_unit(symbol if symbol is not None else quantity.unit)
-            if bound_unit.dimension != unit.dimension:
-                self.error("E106", f"the {end} end of the tune range of {what} is "
-                           f"{_a(describe(bound_unit.dimension))}, but the number is "
-                           f"{_a(describe(unit.dimension))}", span)
-                return
-            ends.append(bound * bound_unit.scale)
-        low, high = ends
-        shown = _written(low / unit.scale, high / unit.scale, quantity.unit)
-        if not low < high:
-            self.error("E122", f"a tune range runs from low to high, but {shown} does not",
-                       tune.span)
-        elif not low <= quantity.value * unit.scale <= high:
-            self.error("E122", f"{what} is {_fmt(quantity.value)}"
-                       f"{' ' + quantity.unit if quantity.unit else ''}, outside its tune "
-                       f"range {shown}", quantity.span)
-        else:
-            self._tune_si[quantity.number] = (low, high)
-
-    def tune_range_si(self, quantity: ast.Quantity) -> tuple[float, float] | None:
-        """The checked tune range of a number, in SI; None when it has none (or a bad one)."""
-        return self._tune_si.get(quantity.number) if quantity.tune is not None else None
-
-    def tunable(self, quantity: ast.Quantity, label: str, allowed, rule: str) -> None:
-        """Register a tunable number whose whole range the place allows: `allowed(x)` says
-        whether the SI value x may stand here, `rule` says in words what may."""
-        ends = self.tune_range_si(quantity)
-        if ends is None:
-            return
-        unit = parse_unit(quantity.unit)
-        bad = False
-        for end, span in zip(ends, (quantity.tune.low_span, quantity.tune.high_span),
-                             strict=True):
-            if not allowed(end):
-                bad = True
-                self.error("E122", f"the tune range of '{label}' reaches "
-                           f"{_fmt(end / unit.scale)}"
-                           f"{' ' + quantity.unit if quantity.unit else ''}, but {rule}", span)
-        if not bad:
-            self.program.tunables.append(
-                Tunable(label, quantity, ends[0] / unit.scale, ends[1] / unit.scale))
-
-    def visible(self, name: str, span: ast.Span) -> bool:
-        """Whether the file at `span` can see the definition called `name`."""
-        origin = self.origin.get(name)
-        return origin is not None and origin in self.loaded.scope(span.path)
-
-
-def _a(word: str) -> str:
-    if word == "dimensionless":
-        return "a plain number"
-    return ("an " if word[:1] in "aeiou" else "a ") + word
-
-
-def _fmt(value: float) -> str:
-    return f"{value:g}"
-
-
-def _written(low: float, high: float, unit: str | None) -> str:
-    return f"[{_fmt(low)}, {_fmt(high)}]" + (f" {unit}" if unit else "")
-
-
-def _range(lo_si: float, hi_si: float, unit: str | None) -> str:
-    """A domain as the file writes one: '[0 deg, 45 deg]'."""
-    return f"[{shown(lo_si, unit)}, {shown(hi_si, unit)}]"
-
-
-def suggest(word: str, choices) -> str:
-    """'; did you mean ...?' with the one or two closest names (a fix only when one)."""
-    close = difflib.get_close_matches(word, list(choices), n=2)
-    if len(close) == 2 and difflib.SequenceMatcher(None, word, close[0]).ratio() > \
-            difflib.SequenceMatcher(None, word, close[1]).ratio() + 0.1:
-        close = close[:1]  # one clearly closer than the other
-    if not close:
-        return ""
-    return "; did you mean " + " or ".join(f"'{c}'" for c in close) + "?"
-
-
-def defined_at(what: str, span: ast.Span) -> Note:
-    return Note(f"{what} is defined here", span)
-
-
-def shown(value_si: float, unit: str | None) -> str:
-    """An SI value in the unit the file writes: '0.3 m' in cm is '30 cm'."""
-    scale = parse_unit(unit).scale
-    return f"{value_si / scale:.4g}" + (f" {unit}" if unit else "")
+from .model import Feature, FuzzySet, Parameter, Program
+from .suggestions import suggest
+from .units import TIME, Dimension, describe, parse_unit
 
 
 def check(loaded: Loaded, provided=None) -> tuple[Program | None, list[Diagnostic]]:
     """Check loaded files; the program is returned only when there is no error.
     `provided` (an `inputs.Provided`): what the runtime writes, to find features nothing
     provides (E126); None skips that check."""
-    from .check_agents import check_agents
-    from .check_families import check_families
-    from .inputs import check_inputs
-
     ctx = Context(loaded)
     _untunable(ctx)
     seen: dict[str, tuple[str, ast.Span]] = {}  # features and parameters: blackboard names
@@ -324,8 +113,9 @@ def _claim(ctx: Context, seen: dict, kind: str, name: ast.Name, rule_file: ast.R
     """Features and parameters share one namespace (the blackboard's); agents have their own."""
     if name.text in seen:
         other_kind, other = seen[name.text]
-        ctx.error("E102", f"{kind} '{name.text}' is already defined as {_a(other_kind)} at "
-                  f"{other.path}:{other.line}:{other.column}", name.span)
+        ctx.error("E102", f"{kind} '{name.text}' is already defined as "
+                  f"{with_article(other_kind)} at {other.path}:{other.line}:{other.column}",
+                  name.span)
         return False
     seen[name.text] = (kind, name.span)
     if track:
@@ -342,7 +132,7 @@ def _domain(ctx: Context, domain: tuple[ast.Quantity, ast.Quantity], what: str):
         return None
     if not lo_si < hi_si:
         ctx.error("E114", f"the domain of {what} must run from low to high, but "
-                  f"{_fmt(lo.value)} is not below {_fmt(hi.value)}", lo.span)
+                  f"{number_text(lo.value)} is not below {number_text(hi.value)}", lo.span)
         return None
     return unit.dimension, (lo_si, hi_si)
 
@@ -401,7 +191,7 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
     fdecl = ctx.program_decls.get(feature)
     unit = fdecl.domain[0].unit if fdecl is not None else None
     lo, hi = domain
-    where = _range(lo, hi, unit)
+    where = written_range(lo, hi, unit)
     notes = (Note(f"the domain of '{feature}' is {where}", fdecl.name.span),) if fdecl else ()
     # A bare number takes the unit the set's other values are written in; the domain's unit
     # is certain only when they all use it too (`left_shoulder(5, 10 cm)` in [0 m, 1 m] means
@@ -453,9 +243,9 @@ def _membership(ctx: Context, decl: ast.SetDecl, feature: str, dimension: Dimens
 def _outside(arg: ast.Quantity, value: float, unit: str | None, bounds: tuple[float, float],
              what: str, owner: str) -> tuple[str]:
     """'{what}: 10 rad (572.958 deg) lies outside [0 deg, 45 deg], the domain of 'f''."""
-    written = f"{_fmt(arg.value)}" + (f" {arg.unit}" if arg.unit else "")
+    written = f"{number_text(arg.value)}" + (f" {arg.unit}" if arg.unit else "")
     converted = f" ({shown(value, unit)})" if arg.unit != unit else ""
-    where = _range(*bounds, unit)
+    where = written_range(*bounds, unit)
     return (f"{what}: {written}{converted} lies outside {where}, the domain of '{owner}'",)
 
 
@@ -465,7 +255,7 @@ def _outside_fix(arg: ast.Quantity, unit: str | None, bounds: tuple[float, float
     (`rad` typed for `deg`): a fix to confirm, not a certain one."""
     scale = parse_unit(unit).scale
     if arg.unit != unit and bounds[0] - 1e-12 <= arg.value * scale <= bounds[1] + 1e-12:
-        meant = f"{_fmt(arg.value)}" + (f" {unit}" if unit else "")
+        meant = f"{number_text(arg.value)}" + (f" {unit}" if unit else "")
         return {"help": f"did you mean '{meant}'? (the domain is written in {unit or 'no unit'})",
                 "fix": Fix(f"write '{meant}'", (Edit(arg.span, meant),), safe=False)}
     return {"help": f"move it inside {where}, or widen the domain"}
@@ -526,7 +316,7 @@ def _parameter(ctx: Context, decl: ast.ParameterDecl) -> None:
             default = ctx.si(decl.default, dimension, f"the default of '{decl.name.text}'")
             if default is not None and not bounds[0] <= default <= bounds[1]:
                 unit = decl.domain[0].unit
-                where = _range(*bounds, unit)
+                where = written_range(*bounds, unit)
                 ctx.error("E105", *_outside(decl.default, default, unit, bounds,
                                             f"the default of '{decl.name.text}'",
                                             decl.name.text), decl.default.span,
@@ -555,7 +345,8 @@ def _rates(ctx: Context) -> None:
             continue
         wanted = tuple(a - b for a, b in zip(source.dimension, TIME, strict=True))
         if feature.dimension != wanted:
-            ctx.error("E106", f"the rate of '{source.name}' is {_a(describe(wanted))}, but the "
-                      f"domain of '{feature.name}' is {_a(describe(feature.dimension))}",
+            ctx.error("E106", f"the rate of '{source.name}' is "
+                      f"{with_article(describe(wanted))}, but the domain of '{feature.name}' is "
+                      f"{with_article(describe(feature.dimension))}",
                       feature.decl.domain[0].span)
 

@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from . import ast
+from .suggestions import suggest
 from .units import ANGLE, DIMENSIONLESS, LENGTH, Dimension, describe, parse_unit
 
 Closure = Callable[[Mapping[str, float], Callable | None], object]
@@ -116,8 +117,6 @@ class Typer:
     def _call(self, expr: ast.Call) -> Checked | None:
         name = expr.function.text
         if name not in FUNCTIONS:
-            from .checker import suggest
-
             self.error("E101", f"unknown function '{name}'{suggest(name, FUNCTIONS)} "
                        f"(functions: {', '.join(FUNCTIONS)})", expr.function.span)
             return None

@@ -31,7 +31,7 @@ import numpy as np
 
 from . import ast
 from .codegen import SCALAR, Emitter
-from .compiler import OneEvaluation
+from .evaluation import OneEvaluation
 from .model import Agent, Feature
 from .structure import condition_key
 

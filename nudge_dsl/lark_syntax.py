@@ -18,7 +18,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import ast, parse_cache
 from .diagnostics import Diagnostic, Edit, Fix, Note, RuleSyntaxError, point_span
-from .parser import KEYWORDS
+from .keywords import KEYWORDS
 from .units import UNIT_SYMBOLS, suggest_unit, unit_suggestion_is_certain
 
 # How each terminal of the grammar is said to a person.

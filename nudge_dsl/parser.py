@@ -16,15 +16,6 @@ from pathlib import Path
 from . import ast, parse_cache
 from .diagnostics import Diagnostic, RuleSyntaxError, point_span
 
-KEYWORDS = frozenset({
-    "use", "logic", "feature", "rate", "of", "in", "one", "parameter", "shape", "signed",
-    "sensor", "agent", "rule", "reflex", "when", "then", "excite", "inhibit", "dampen",
-    "level", "change", "by", "per", "at", "most", "is", "not", "very", "somewhat", "and",
-    "or", "weight", "circular", "family", "closed", "open", "corner", "point", "segment",
-    "around", "limit", "least", "workspace", "default", "distance", "to", "angle", "from",
-    "normal", "length", "nearest", "against", "previous", "path", "tune",
-})
-
 
 @lru_cache(maxsize=256)
 def parse_text(text: str, path: Path, keep: bool = True) -> ast.RuleFile:

@@ -14,8 +14,8 @@ from pathlib import Path
 
 from . import ast
 from .fuzzy import HEDGES, SHAPES
+from .keywords import KEYWORDS
 from .loader import Loaded, load
-from .parser import KEYWORDS
 from .units import UNIT_SYMBOLS
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from nudge.dsl.parser import KEYWORDS
+from nudge.dsl.keywords import KEYWORDS
 from nudge.dsl.units import UNIT_SYMBOLS
 from nudge.rules import rules_dir
 
