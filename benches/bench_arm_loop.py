@@ -33,9 +33,9 @@ from pathlib import Path  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from nudge.sim import replay  # noqa: E402
+from nudge.sessions import session  # noqa: E402
+from nudge.sessions.script import load_script  # noqa: E402
 from nudge.sim.model import load_model  # noqa: E402
-from nudge.sim.script import load_script  # noqa: E402
 
 PLANT = ("physics", "velos", "osslow", "osppos")
 CHUNK = 1.0  # [s] simulated between two bursts of bare steps
@@ -66,10 +66,10 @@ def run_loop(script, bare, *, timed: dict[str, list[float]] | None = None
     assembled untimed, then run CHUNK seconds at a time, a burst of bare steps timed after
     each chunk, so that both see the same load. With `timed`, each plant agent's tick is
     wrapped and its wall time, in the same units, added up there, chunk by chunk."""
-    session = replay.assemble(script, backend="mujoco")
+    built = session.assemble(script, backend="mujoco")
     spent: dict[str, float] = defaultdict(float)
     if timed is not None:
-        tasks = session.network.scheduler.tasks
+        tasks = built.network.scheduler.tasks
         for name in PLANT:
             task = tasks[name]
 
@@ -85,7 +85,7 @@ def run_loop(script, bare, *, timed: dict[str, list[float]] | None = None
         end = min(t + CHUNK, script.duration)
         spent.clear()
         t0 = time.perf_counter()
-        session.network.run_until(end)
+        built.network.run_until(end)
         wall = time.perf_counter() - t0
         step = bare()
         ms = (end - t) * 1e3
@@ -105,7 +105,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=2, help="whole-loop runs")
     args = parser.parse_args()
     script = load_script(args.script)
-    first = replay.assemble(script, backend="mujoco").backend
+    first = session.assemble(script, backend="mujoco").backend
     bare = bare_stepper((first.start_q.copy(), first.d.qvel.copy()))
     ratios, rtf = [], []
     for _ in range(args.repeat):

@@ -32,9 +32,9 @@ from pathlib import Path  # noqa: E402
 
 import mujoco  # noqa: E402
 
-from nudge.sim import replay  # noqa: E402
+from nudge.sessions import session  # noqa: E402
+from nudge.sessions.script import load_script  # noqa: E402
 from nudge.sim.model import HOME_Q, load_model, reset_to  # noqa: E402
-from nudge.sim.script import load_script  # noqa: E402
 
 FIGURE6 = Path(__file__).resolve().parents[1] / "examples" / "figure6.yaml"
 ISSUE_BARE_US = 4.2  # [us] a bare mj_step on the machine issue 11 was written on
@@ -56,10 +56,10 @@ def bare_step_us(steps: int = 5_000, bursts: int = 3) -> float:
     return best
 
 
-def session(backend: str, duration: float, variant: str):
+def assembled(backend: str, duration: float, variant: str):
     """Figure 6 assembled for `backend`, its tasks' work replaced as `variant` says."""
     script = load_script(FIGURE6).model_copy(update={"duration": duration})
-    built = replay.assemble(script, base=FIGURE6.parent, backend=backend)
+    built = session.assemble(script, base=FIGURE6.parent, backend=backend)
     if variant == "real":
         return built
     board = built.network.board
@@ -88,7 +88,7 @@ def per_sim_ms(backend: str, duration: float, variant: str,
     bare step timed right after it."""
     best = (float("inf"), float("inf"))
     for _ in range(repeat):
-        built = session(backend, duration, variant)
+        built = assembled(backend, duration, variant)
         scheduler = built.network.scheduler
         t0 = time.perf_counter()
         scheduler.run_until(duration)

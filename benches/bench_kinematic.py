@@ -2,7 +2,7 @@
 
     .venv/bin/python benches/bench_kinematic.py [--repeat 3] [--idle 600]
 
-Two runs, each through `nudge.sim.replay.run_script` with `out=` (the trace and events
+Two runs, each through `nudge.sessions.session.run_script` with `out=` (the trace and events
 streamed to disk, as `nudge sim --out DIR` does):
 
 - figure6: examples/figure6.yaml (48 s, three nudges, noise 0.3 N);
@@ -34,9 +34,9 @@ from pathlib import Path  # noqa: E402
 
 import mujoco  # noqa: E402
 
-from nudge.sim import replay  # noqa: E402
+from nudge.sessions import session  # noqa: E402
+from nudge.sessions.script import Script, load_script, parse_script  # noqa: E402
 from nudge.sim.model import HOME_Q, load_model, reset_to  # noqa: E402
-from nudge.sim.script import Script, load_script, parse_script  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE6 = ROOT / "examples" / "figure6.yaml"
@@ -66,26 +66,26 @@ def bare_step_us(steps: int = 20_000, repeat: int = 3) -> float:
 
 def timed_run(script: Script, base: Path) -> tuple[float, float, float]:
     """(whole, loop, loop's processor time) seconds of one `run_script` on the kinematic
-    plant. The loop is timed by wrapping `replay._run_until`, the one call of `run_script`
+    plant. The loop is timed by wrapping `session._run_until`, the one call of `run_script`
     that runs it."""
     loop = []
-    inner = replay._run_until
+    inner = session._run_until
 
     def timed(network, end, progress):
         t0, c0 = time.perf_counter(), time.process_time()
         inner(network, end, progress)
         loop.append((time.perf_counter() - t0, time.process_time() - c0))
 
-    replay._run_until = timed
+    session._run_until = timed
     try:
         with tempfile.TemporaryDirectory() as folder:
             t0 = time.perf_counter()
-            result = replay.run_script(script, base=base, backend="kinematic",
+            result = session.run_script(script, base=base, backend="kinematic",
                                        out=Path(folder) / "run")
             result.write(Path(folder) / "run")
             whole = time.perf_counter() - t0
     finally:
-        replay._run_until = inner
+        session._run_until = inner
     if result.error or result.fault:
         raise SystemExit(f"{script.source}: the run stopped: {result.error or result.fault}")
     return whole, *loop[0]

@@ -2,7 +2,7 @@
 
     /work/venv/bin/python benches/bench_mujoco.py [--laps N] [--speed-seconds S]
 
-Every run goes through `sim.script.parse_script` + `sim.replay.run_script`, so the whole
+Every run goes through `sessions.script.parse_script` + `sessions.session.run_script`, so the whole
 network is in the loop: physics at 1 kHz, velos, osslow, osppos, carttraj, preprocessing,
 every perception agent of the shipped rules, and the trace recorder.
 
@@ -38,11 +38,11 @@ import numpy as np
 
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.paths import shipped_catalog
-from nudge.sim import replay
+from nudge.sessions import session
+from nudge.sessions.script import parse_script
 from nudge.sim.model import HOME_Q, load_model, reset_to
 from nudge.sim.mujoco_backend import MujocoBackend
 from nudge.sim.opspace import JointFriction
-from nudge.sim.script import parse_script
 
 PUSH = 15.0  # [N] peak of the half-sine
 PUSH_TIME = 0.3  # [s]
@@ -74,7 +74,7 @@ BEFORE = "paper law, frictionless arm (before)"
 
 
 def _backend(plant_friction: bool, settings: dict):
-    """A `replay.BACKENDS` factory: the MuJoCo backend with these controller settings."""
+    """A `session.BACKENDS` factory: the MuJoCo backend with these controller settings."""
     gains = dict(settings)
     if isinstance(gains.get("friction"), float):
         gains["friction"] = JointFriction.of_model(load_model(), scale=gains["friction"])
@@ -90,13 +90,13 @@ def _backend(plant_friction: bool, settings: dict):
 
 def run(text: str, controller: str = SHIPPED):
     script = parse_script(text)
-    replay.BACKENDS["mujoco-bench"] = _backend(*CONTROLLERS[controller])
+    session.BACKENDS["mujoco-bench"] = _backend(*CONTROLLERS[controller])
     try:
         t0 = time.perf_counter()
-        result = replay.run_script(script, backend="mujoco-bench")
+        result = session.run_script(script, backend="mujoco-bench")
         return result, time.perf_counter() - t0
     finally:
-        del replay.BACKENDS["mujoco-bench"]
+        del session.BACKENDS["mujoco-bench"]
 
 
 def tracked(family: str, laps: int, controller: str = SHIPPED, *, width: float = 0.30,
@@ -217,19 +217,19 @@ def task_costs(seconds: float) -> tuple[dict[str, float], float]:
     def factory(network, operator, script, seed):
         for task in network.scheduler.tasks.values():  # rule agents, carttraj, preft
             task.fn = timed(task.name, task.fn)
-        plant = replay.BACKENDS["mujoco"](network, operator, script, seed)
+        plant = session.BACKENDS["mujoco"](network, operator, script, seed)
         for agent in plant.tasks():
             agent.tick = timed(agent.name, agent.tick)
         return plant
 
-    replay.BACKENDS["mujoco-timed"] = factory
+    session.BACKENDS["mujoco-timed"] = factory
     try:
         t0 = time.perf_counter()
-        replay.run_script(parse_script(f"start: {{shape: rectangle}}\nduration: {seconds}\n"),
+        session.run_script(parse_script(f"start: {{shape: rectangle}}\nduration: {seconds}\n"),
                           backend="mujoco-timed")
         wall = time.perf_counter() - t0
     finally:
-        del replay.BACKENDS["mujoco-timed"]
+        del session.BACKENDS["mujoco-timed"]
     per_ms = 1e6 / (seconds * 1e3)
     return {name: c * per_ms for name, c in cost.items()}, wall * per_ms
 

@@ -282,8 +282,8 @@ def interrupted(tmp: Path, how: str) -> tuple[str, bool]:
 
 # ---- faults in a running network ------------------------------------------------------------
 def token_holder(at: float) -> tuple[str, bool]:
-    from nudge.sim.replay import run_script
-    from nudge.sim.script import Directive, load_script
+    from nudge.sessions.script import Directive, load_script
+    from nudge.sessions.session import run_script
 
     examples = ROOT / "examples"
     script = load_script(examples / "figure6.yaml").model_copy(
@@ -296,8 +296,8 @@ def token_holder(at: float) -> tuple[str, bool]:
 
 
 def sensor_fault(kind: str) -> tuple[str, bool]:
-    from nudge.sim.replay import run_script
-    from nudge.sim.script import parse_script
+    from nudge.sessions.script import parse_script
+    from nudge.sessions.session import run_script
 
     text = (START + "duration: 6\nbackend: kinematic\nnoise: 0.3\nimpulses:\n"
             "  - {at: 1, force: [12, 0], duration: 0.6, profile: square}\n"
@@ -318,8 +318,8 @@ def sensor_fault(kind: str) -> tuple[str, bool]:
 def push(fx: float, fz: float, duration: float, *, profile: str = "square",
          until: float = 12.0, expect_stop: bool = True, expect_back: float | None = 3.0,
          distance_bound: bool = True, max_past: float = 1.0) -> tuple[str, bool]:
-    from nudge.sim.replay import assemble
-    from nudge.sim.script import parse_script
+    from nudge.sessions.script import parse_script
+    from nudge.sessions.session import assemble
 
     text = (f"start: {{shape: rectangle, width: 0.30, height: 0.20}}\nperiod: 8\n"
             f"duration: {until}\nimpulses:\n  - {{at: 1, force: [{fx:.3f}, {fz:.3f}], "
@@ -364,8 +364,8 @@ def push(fx: float, fz: float, duration: float, *, profile: str = "square",
 
 
 def non_finite() -> tuple[str, bool]:
-    from nudge.sim.replay import assemble
-    from nudge.sim.script import parse_script
+    from nudge.sessions.script import parse_script
+    from nudge.sessions.session import assemble
 
     session = assemble(parse_script(START + "period: 8\nduration: 8\n"), backend="mujoco")
     d = session.backend.d

@@ -22,7 +22,7 @@ import optuna
 from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 
-from nudge.sim.tuning import STUDY_FILE, STUDY_NAME
+from nudge.lab.tuning import STUDY_FILE, STUDY_NAME
 
 
 def study(out: Path) -> list[tuple]:

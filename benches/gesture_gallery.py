@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 from nudge.cli import main as nudge
-from nudge.sim.perception import Trial, gestures_of, make_setup, run_trial, trial_name, went_right
+from nudge.lab.perception import Trial, gestures_of, make_setup, run_trial, trial_name, went_right
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "examples" / "gestures"

@@ -21,8 +21,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 
 from nudge.live_cmd import HELP_LINE, build  # noqa: E402
+from nudge.sessions.script import load_script  # noqa: E402
 from nudge.sim.live_scene import LiveScene, OffscreenView, set_camera  # noqa: E402
-from nudge.sim.script import load_script  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nudge.sim import perception
+    from nudge.lab import perception
 
     from .rule_folders import Refused, chosen_folder, setup_and_gestures
 

@@ -130,7 +130,7 @@ def display_problem() -> str | None:
 
 
 def _script(args: argparse.Namespace):
-    from nudge.sim.script import load_script, parse_script
+    from nudge.sessions.script import load_script, parse_script
 
     if args.script is not None:
         return load_script(args.script)
@@ -166,7 +166,7 @@ def build(script, *, base: Path, seed: int, rules: Path | None, noise: float,
           out: Path | None = None):
     """The session (network, backend, event log and trace) wired exactly as `nudge sim`
     wires it; with `out`, streamed there as it runs."""
-    from nudge.sim.replay import assemble
+    from nudge.sessions.session import assemble
 
     return assemble(script.model_copy(update={"noise": noise}), base=base,
                     backend="mujoco", seed=seed, rules=rules, observe=_print_event,
@@ -295,7 +295,7 @@ def run(args: argparse.Namespace) -> int:
     from nudge.dsl import NudgeError
     from nudge.rule_folders import print_diagnostics
     from nudge.runtime.paths import RuleRuntimeError
-    from nudge.sim.script import ScriptError
+    from nudge.sessions.script import ScriptError
 
     if args.script is not None and not args.script.is_file():
         print(f"nudge live: {args.script}: no such file", file=sys.stderr)

@@ -23,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     # Imported here so that other subcommands do not pay for matplotlib.
-    from nudge.sim.plots import FigureFormatError, RunFormatError, draw_run
+    from nudge.sessions.plots import FigureFormatError, RunFormatError, draw_run
 
     try:
         path = draw_run(args.run_dir, args.out)

@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         for diagnostic in result.errors:
             print(diagnostic.render(result.sources.get(diagnostic.span.path)), file=sys.stderr)
         return 1
-    from nudge.sim.set_plots import draw_sets  # matplotlib only for this command
+    from nudge.dsl.set_plots import draw_sets  # matplotlib only for this command
 
     features = [f for f in result.program.features.values()
                 if f.decl.span.path.resolve() in asked]

@@ -57,10 +57,10 @@ def run(args: argparse.Namespace) -> int:
 
     from nudge.runtime.paths import RuleRuntimeError
     from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
-    from nudge.sim.bag_log import is_bag, read_bag
-    from nudge.sim.log_replay import LogError, LogPlant, read_log, run_start
-    from nudge.sim.replay import run_script
-    from nudge.sim.script import Script, ScriptError, Start
+    from nudge.sessions.bag_log import is_bag, read_bag
+    from nudge.sessions.log_replay import LogError, LogPlant, read_log, run_start
+    from nudge.sessions.script import Script, ScriptError, Start
+    from nudge.sessions.session import run_script
 
     from .sim_cmd import _rule_error, conclude
 

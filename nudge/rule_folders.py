@@ -44,8 +44,8 @@ def chosen_folder(command: str, rules: Path | None, variant: str | None) -> Path
 def setup_and_gestures(command: str, rules: Path | None, **setup):
     """The benchmark setup of `rules` and its gestures; rule errors as diagnostics."""
     from nudge.dsl import NudgeError
-    from nudge.sim import perception
-    from nudge.sim.gestures import GestureError
+    from nudge.lab import perception
+    from nudge.lab.gestures import GestureError
 
     try:
         made = perception.make_setup(rules, **setup)

@@ -13,7 +13,7 @@ def refused(command: str, out: Path | None, script: str, *, force: bool) -> bool
     is simulated, so a bad folder costs nothing."""
     if out is None:
         return False
-    from nudge.sim.run_output import OutputError, check_output
+    from nudge.sessions.run_output import OutputError, check_output
 
     try:
         check_output(out, script=script, force=force)
@@ -30,7 +30,7 @@ def write(command: str, out: Path, put: Callable[[Path], None], *, plot: bool) -
     print(f"wrote {out / 'events.jsonl'} and {out / 'trace.csv'}")
     if not plot:
         return 0
-    from nudge.sim.plots import draw_run
+    from nudge.sessions.plots import draw_run
 
     try:
         print(f"wrote {draw_run(out)}")

@@ -37,8 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from nudge.runtime.paths import RuleRuntimeError
-    from nudge.sim.replay import run_script
-    from nudge.sim.script import ScriptError, load_script
+    from nudge.sessions.script import ScriptError, load_script
+    from nudge.sessions.session import run_script
 
     if not args.script.is_file():
         print(f"nudge sim: {args.script}: no such file", file=sys.stderr)

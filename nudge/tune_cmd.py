@@ -73,8 +73,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nudge.sim import perception, tuning
-    from nudge.sim.pools import make_pool
+    from nudge.lab import perception, tuning
+    from nudge.lab.pools import make_pool
 
     from .rule_folders import Refused, chosen_folder, setup_and_gestures
 
@@ -168,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _finish(args, rules, program, study, plan, gestures, pool, out, interrupted) -> int:
     from nudge.dsl import tunables as tn
-    from nudge.sim import perception, tune_report, tuning
+    from nudge.lab import perception, tune_report, tuning
 
     trials = tuning.completed(study)
     start = trials[0]  # the rules as given: enqueued first
@@ -248,7 +248,7 @@ def _out_problem(out: Path, rules: Path) -> str | None:
     """A folder to start a study in, or one that holds a study to resume; never a file, and
     never a folder of something else (it would be mixed with the study's files), nor one that
     holds RULES (its `rules/` is replaced at the end)."""
-    from nudge.sim.tuning import STUDY_FILE
+    from nudge.lab.tuning import STUDY_FILE
 
     if out.resolve() == rules.resolve() or out.resolve() in rules.resolve().parents:
         return f"holds the rules being tuned ({rules}); copy them elsewhere first"
@@ -299,7 +299,7 @@ def _name(args: argparse.Namespace, rules: Path) -> str:
 def _progress(stream, weights, resumed: int, started: float, laps: int):
     """A line per trial: how many are done, this trial's scores and the best so far. On a
     terminal the line is redrawn in place."""
-    from nudge.sim.tuning import score_of
+    from nudge.lab.tuning import score_of
 
     tty = stream.isatty()
 

@@ -19,7 +19,7 @@ from nudge.runtime.blackboard import Blackboard
 from nudge.runtime.reference import reference_at
 from nudge.runtime.sensor_health import SensorSpec
 
-from .operator import ScriptedOperator
+from .hand import Hand
 from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 
 MASS = 3.0  # [kg] apparent mass of the tool
@@ -34,7 +34,7 @@ NOISE_BLOCK = 1024  # sensor noise samples drawn at once
 class KinematicBackend:
     name = "plant"
 
-    def __init__(self, board: Blackboard, operator: ScriptedOperator, *, seed: int = 0,
+    def __init__(self, board: Blackboard, operator: Hand, *, seed: int = 0,
                  noise: float = 0.0, dt: float = 1e-3, substeps: int = SUBSTEPS,
                  mass: float = MASS, stiffness: float = STIFFNESS,
                  damping_ratio: float = DAMPING_RATIO, faults: Sequence[Fault] = ()):

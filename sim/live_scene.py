@@ -16,6 +16,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -24,7 +25,6 @@ from nudge.runtime import keys
 from nudge.runtime.network import Network
 
 from .model import PATH_NORMAL, PATH_X_AXIS, PATH_Z_AXIS, TOOL_TIP_SITE, path_to_world, site_id
-from .recorder import EventLog
 
 PATH_RGBA = (0.10, 0.80, 0.25, 1.0)
 LEAVING_RGBA = (0.55, 0.55, 0.55, 1.0)  # alpha fades with the blend
@@ -33,6 +33,12 @@ IMPULSE_RGBA = (0.90, 0.10, 0.80, 1.0)
 APPLIED_RGBA = (1.00, 0.90, 0.00, 1.0)
 
 PATH_POINTS = 160  # segments drawn per lap
+
+
+class Events(Protocol):
+    """The run's events so far, as the session's event log keeps them."""
+
+    def of_kind(self, kind: str) -> list[dict]: ...
 LINE_WIDTH = 0.0035  # [m] radius of the path's capsules
 TRAIL_WIDTH = 0.002  # [m] radius of the trail's: a thinner line over the path
 TRAIL_LIFT = 0.008  # [m] the trail is drawn this far in front of the plane (to the operator)
@@ -72,7 +78,7 @@ class _Trail:
 class LiveScene:
     """The live view's extra geometry and text, refreshed by `update` (once a frame)."""
 
-    def __init__(self, network: Network, backend, events: EventLog, *, title: str,
+    def __init__(self, network: Network, backend, events: Events, *, title: str,
                  help_text: str = "") -> None:
         self.network, self.backend, self.events = network, backend, events
         self.title, self.help_text = title, help_text

@@ -55,6 +55,7 @@ from nudge.runtime.reference import reference_at
 from nudge.runtime.sensor_health import DROPOUT_PERIODS, SensorSpec
 
 from .dynamics import MujocoDynamics
+from .hand import Hand
 from .joint_motion import JointServo, ReturnMove
 from .model import (
     HOME_Q,
@@ -70,7 +71,6 @@ from .model import (
     solve_ik,
     torque_limits,
 )
-from .operator import ScriptedOperator
 from .opspace import (
     PUSH_SENSED,
     JointFriction,
@@ -191,7 +191,7 @@ class PhysicsAgent:
     name = "physics"
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, board: Blackboard,
-                 operator: ScriptedOperator,
+                 operator: Hand,
                  start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
                  seed: int = 0, noise: float = 0.0, faults: Sequence[Fault] = ()):
         """start: the reference at t = 0 (path coordinates), until carttraj writes one;
@@ -551,7 +551,7 @@ class MujocoBackend:
 
     name = "mujoco"
 
-    def __init__(self, network: Network, operator: ScriptedOperator, *, seed: int = 0,
+    def __init__(self, network: Network, operator: Hand, *, seed: int = 0,
                  noise: float = 0.0, faults: Sequence[Fault] = (), **gains):
         """noise [N] wrench noise std per axis; faults: injected into the published wrench
         (sim/sensor_faults.py); gains go to `OsPPosAgent` (and `OsPPos`)."""

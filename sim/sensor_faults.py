@@ -35,7 +35,7 @@ WRIST_RANGE = 660.0
 MIN_DURATION = 0.01  # [s] five samples at 500 Hz: a shorter dropout is no more than jitter
 AXES = {"x": (0,), "z": (1,), None: None}  # None: every component
 
-_Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]  # as sim/script.py's
+_Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]  # as sessions/script.py's
 
 
 class Fault(BaseModel):

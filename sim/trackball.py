@@ -17,7 +17,7 @@ from nudge.runtime.blackboard import Blackboard
 from nudge.runtime.sensor_health import SensorSpec
 from nudge.runtime.utility_agents import TRACKBALL
 
-from .operator import ScriptedOperator
+from .hand import Hand
 from .sensor_faults import WRIST_RANGE, Fault, SensorFaults
 
 GAIN = 20.0  # [N per unit reading]: a full deflection of the ball reads as 20 N
@@ -26,7 +26,7 @@ GAIN = 20.0  # [N per unit reading]: a full deflection of the ball reads as 20 N
 class TrackballDevice:
     name = "trackball"
 
-    def __init__(self, board: Blackboard, operator: ScriptedOperator, *, gain: float = GAIN,
+    def __init__(self, board: Blackboard, operator: Hand, *, gain: float = GAIN,
                  period: float = 1e-3, noise: float = 0.0, seed: int = 0,
                  faults: Sequence[Fault] = ()):
         """gain [N / reading unit]; period [s]; noise [reading units] std dev; faults:
@@ -48,8 +48,9 @@ class TrackballDevice:
         if position is None:
             return
         velocity = self.client.get(keys.EE_VELOCITY)
-        force = self.operator.force(t, position, velocity if velocity is not None
-                                    else np.zeros(2))
+        vx, vz = (0.0, 0.0) if velocity is None else (float(velocity[0]), float(velocity[1]))
+        force = np.array(self.operator.force_xz(t, float(position[0]), float(position[1]), vx,
+                                                vz))
         reading = force / self.gain
         if self.noise:
             reading = reading + self.rng.normal(0.0, self.noise, 2)

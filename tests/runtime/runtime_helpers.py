@@ -16,7 +16,7 @@ from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.features import compute_features, in_si
 from nudge.runtime.network import Network
 from nudge.runtime.records import ImpulseRecord
-from nudge.sim.recorder import EventLog
+from nudge.sessions.recorder import EventLog
 
 PROGRAM = load_program([rules_dir()])
 

@@ -27,10 +27,10 @@ from nudge.live_cmd import (
     build,
 )
 from nudge.runtime import keys
+from nudge.sessions.script import parse_script
 from nudge.sim import live_scene
 from nudge.sim.live_scene import LiveScene, OffscreenView, set_camera
 from nudge.sim.model import PATH_NORMAL, PATH_X_AXIS, PATH_Z_AXIS, TOOL_BODY, body_id, path_to_world
-from nudge.sim.script import parse_script
 
 WIDTH, HEIGHT = 1280, 800  # the size the docs promise is legible
 PULL = """start: {shape: triangle, width: 0.30, height: 0.20}

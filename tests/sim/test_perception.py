@@ -13,10 +13,8 @@ import numpy as np
 import pytest
 
 from nudge.cli import main
-from nudge.rules import rules_dir
-from nudge.runtime.paths import shipped_catalog
-from nudge.sim.gestures import GestureError, load_gestures, parse_gestures
-from nudge.sim.perception import (
+from nudge.lab.gestures import GestureError, load_gestures, parse_gestures
+from nudge.lab.perception import (
     Trial,
     gestures_of,
     make_setup,
@@ -26,8 +24,10 @@ from nudge.sim.perception import (
     summarise,
     went_right,
 )
-from nudge.sim.replay import run_script
-from nudge.sim.script import load_script
+from nudge.rules import rules_dir
+from nudge.runtime.paths import shipped_catalog
+from nudge.sessions.script import load_script
+from nudge.sessions.session import run_script
 
 SETUP = make_setup()
 GESTURES = gestures_of(SETUP)

@@ -6,8 +6,8 @@ import numpy as np
 
 from nudge.cli import main
 from nudge.dsl import check_paths
+from nudge.dsl.set_plots import sets_figure
 from nudge.rules import rules_dir
-from nudge.sim.set_plots import sets_figure
 
 
 def test_every_feature_with_sets_gets_a_png(tmp_path, capsys):

@@ -22,11 +22,11 @@ from nudge.runtime import keys
 from nudge.runtime.blackboard import UndeclaredKeyError
 from nudge.runtime.carttraj import CartTraj
 from nudge.runtime.network import Network
+from nudge.sessions.operator import ScriptedOperator
+from nudge.sessions.script import parse_script
+from nudge.sessions.session import DEFAULT_BACKEND, run_script
 from nudge.sim import mujoco_backend as mb
 from nudge.sim.model import TOOL_BODY, body_id, path_to_world
-from nudge.sim.operator import ScriptedOperator
-from nudge.sim.replay import DEFAULT_BACKEND, run_script
-from nudge.sim.script import parse_script
 from nudge.sim.wrist import WristSensor
 
 # the paths these tests were written for (the rule files' defaults are larger)

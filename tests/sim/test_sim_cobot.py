@@ -9,12 +9,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from nudge.sessions.script import ScriptError, parse_script
+from nudge.sessions.session import assemble
 from nudge.sim.joint_motion import JointServo
 from nudge.sim.model import HOME_Q, load_model, reset_to
 from nudge.sim.opspace import JointLimitGuard
 from nudge.sim.protective import Mode, ProtectiveLimits, ProtectiveStop
-from nudge.sim.replay import assemble
-from nudge.sim.script import ScriptError, parse_script
 
 LIMITS = ProtectiveLimits()
 RELEASE = 6.0  # [s] the hard push runs from 1 s to here
@@ -242,8 +242,8 @@ def test_a_blind_sensor_is_never_taken_for_a_release():
 def test_the_figure_marks_the_protective_stop(tmp_path):
     """The run's figure hatches the time the arm was stopped, and says so in its legend."""
     from nudge.cli import main
-    from nudge.sim.plots import build_figure
-    from nudge.sim.runfolder import load_run
+    from nudge.sessions.plots import build_figure
+    from nudge.sessions.runfolder import load_run
 
     script = tmp_path / "knock.yaml"
     script.write_text("start: {shape: rectangle, width: 0.30, height: 0.20}\nperiod: 8\n"

@@ -11,12 +11,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from nudge.sim import replay
+from nudge.sessions import session
+from nudge.sessions.script import parse_script
 from nudge.sim.dynamics import MujocoDynamics
 from nudge.sim.model import HOME_Q, load_model, reset_to, torque_limits
 from nudge.sim.mujoco_backend import MujocoBackend
 from nudge.sim.opspace import JointFriction, OscTarget, OsPPos, OsSlow
-from nudge.sim.script import parse_script
 
 RECTANGLE = "start: {shape: rectangle}\nduration: 3\n"
 TOP_PUSH = """start: {shape: rectangle}
@@ -51,8 +51,8 @@ def tracking_rms(monkeypatch, **servo) -> float:
     def factory(network, operator, script, seed):
         return MujocoBackend(network, operator, seed=seed, noise=script.noise, **servo)
 
-    monkeypatch.setitem(replay.BACKENDS, "mujoco-test", factory)
-    result = replay.run_script(parse_script(RECTANGLE), backend="mujoco-test")
+    monkeypatch.setitem(session.BACKENDS, "mujoco-test", factory)
+    result = session.run_script(parse_script(RECTANGLE), backend="mujoco-test")
     rows = np.array([row[:5] for row in result.trace.rows], dtype=float)
     err = np.linalg.norm(rows[:, 1:3] - rows[:, 3:5], axis=1)
     return math.sqrt(float(np.mean(err[rows[:, 0] >= 1.0] ** 2)))
@@ -102,8 +102,8 @@ def test_the_pushed_arm_does_not_spring_back_past_the_path(monkeypatch):
     def factory(network, operator, script, seed):
         return MujocoBackend(network, operator, seed=seed, noise=script.noise)
 
-    monkeypatch.setitem(replay.BACKENDS, "mujoco-test", factory)
-    result = replay.run_script(parse_script(TOP_PUSH), backend="mujoco-test")
+    monkeypatch.setitem(session.BACKENDS, "mujoco-test", factory)
+    result = session.run_script(parse_script(TOP_PUSH), backend="mujoco-test")
     start = result.backend.physics.operator.fired[0][1]
     rows = np.array([row[:5] for row in result.trace.rows], dtype=float)
     t, up = rows[:, 0], rows[:, 2] - rows[:, 4]  # [m] tip above the reference

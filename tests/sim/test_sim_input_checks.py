@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from nudge.cli import main
-from nudge.sim.script import ScriptError, parse_script
+from nudge.sessions.script import ScriptError, parse_script
 
 START = "start: {shape: rectangle}\n"
 
@@ -108,8 +108,8 @@ def test_the_operator_sums_every_impulse_under_way_however_many_wait():
     every step is still the sum over all of them (`applied` walks the whole script)."""
     import numpy as np
 
-    from nudge.sim.operator import ScriptedOperator
-    from nudge.sim.script import Impulse
+    from nudge.sessions.operator import ScriptedOperator
+    from nudge.sessions.script import Impulse
 
     rng = np.random.default_rng(4)
     impulses = tuple(Impulse(at=float(rng.uniform(0, 5)), force=(float(rng.normal()), 1.0),

@@ -12,8 +12,8 @@ import pytest
 
 from nudge.cli import main
 from nudge.rules import rules_dir
-from nudge.sim.replay import run_script
-from nudge.sim.script import load_script
+from nudge.sessions.script import load_script
+from nudge.sessions.session import run_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 BOTH_BACKENDS = pytest.mark.parametrize("backend", ["kinematic", "mujoco"])

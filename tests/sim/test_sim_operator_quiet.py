@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import math
 
-from nudge.sim.operator import ScriptedOperator
-from nudge.sim.script import Impulse
+from nudge.sessions.operator import ScriptedOperator
+from nudge.sessions.script import Impulse
 
 
 def _impulses() -> tuple[Impulse, ...]:

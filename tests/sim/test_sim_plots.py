@@ -1,4 +1,4 @@
-"""The run figure (`nudge.sim.plots`) and `nudge plot`, on synthetic run folders.
+"""The run figure (`nudge.sessions.plots`) and `nudge plot`, on synthetic run folders.
 
 The folders are made by plain geometry here, in the format `nudge sim --out DIR` writes, so
 these tests need neither the physics nor the agents.
@@ -18,7 +18,7 @@ import pytest
 from matplotlib.patches import FancyArrowPatch
 
 from nudge.cli import main
-from nudge.sim.plots import (
+from nudge.sessions.plots import (
     RunFormatError,
     build_figure,
     draw_run,
@@ -253,7 +253,7 @@ def test_impulse_labels_in_the_panels_overlap_no_other_label_or_arrow(figure):
 
 
 def test_the_module_draws_without_the_physics_or_the_runtime():
-    code = ("import sys, nudge.sim.plots; "
+    code = ("import sys, nudge.sessions.plots; "
             "bad = [m for m in ('mujoco', 'pinocchio', 'nudge.runtime', 'matplotlib.pyplot') "
             "if m in sys.modules]; print(bad); sys.exit(bool(bad))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

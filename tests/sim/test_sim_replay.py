@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from nudge.cli import main
-from nudge.sim.replay import assemble, run_script
-from nudge.sim.script import ScriptError, load_script, parse_script
+from nudge.sessions.script import ScriptError, load_script, parse_script
+from nudge.sessions.session import assemble, run_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 # Every example must do what its comment says on the fast compliance model and on the real
@@ -96,7 +96,7 @@ def test_jittered_agent_rates_reach_the_same_shape_decisions(seed):
 
 
 def test_removing_the_confusion_agent_degrades_gracefully():
-    from nudge.sim.script import Directive
+    from nudge.sessions.script import Directive
 
     result = replay("figure6", directives=(Directive(at=0.5, remove="confusion"),))
     assert [e.get("remove") for e in result.events.of_kind("reconfigure")] == ["confusion"]
@@ -171,7 +171,7 @@ def test_a_trackball_gives_the_same_decisions_as_the_wrist_sensor():
 
 # ---- the token survives its holder ----------------------------------------------------------
 def _directive(at: float, remove: str):
-    from nudge.sim.script import Directive
+    from nudge.sessions.script import Directive
 
     return [Directive(at=at, remove=remove)]
 
@@ -215,7 +215,7 @@ def test_a_faulted_token_holder_hands_the_token_on():
 
 def test_a_live_holder_keeps_the_token_and_a_reloaded_one_too():
     """The lease never lapses under a holder that runs, nor across a hot reload of it."""
-    from nudge.sim.script import Directive
+    from nudge.sessions.script import Directive
 
     plain = replay("figure6")
     assert plain.events.of_kind("token") == []

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from nudge.cli import main
-from nudge.sim.plots import build_figure, load_run, read_trace
-from nudge.sim.recorder import TraceRecorder
+from nudge.sessions.plots import build_figure, load_run, read_trace
+from nudge.sessions.recorder import TraceRecorder
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"

@@ -10,9 +10,9 @@ import jsonschema
 import pytest
 import yaml
 
-from nudge.sim.replay import run_script
-from nudge.sim.schemas import SCHEMAS, dumps, events_schema, script_schema
-from nudge.sim.script import load_script
+from nudge.sessions.schemas import SCHEMAS, dumps, events_schema, script_schema
+from nudge.sessions.script import load_script
+from nudge.sessions.session import run_script
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -27,7 +27,7 @@ def _validator(schema: dict) -> jsonschema.Draft202012Validator:
 @pytest.mark.parametrize("name", sorted(SCHEMAS))
 def test_the_schema_files_are_current(name: str) -> None:
     assert (SCHEMA_DIR / name).read_text(encoding="utf-8") == dumps(SCHEMAS[name]()), (
-        "regenerate with: python -m nudge.sim.schemas")
+        "regenerate with: python -m nudge.sessions.schemas")
 
 
 def test_every_shipped_example_is_a_valid_script() -> None:

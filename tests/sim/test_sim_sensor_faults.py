@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from nudge.cli import main
-from nudge.sim.replay import run_script
-from nudge.sim.script import ScriptError, parse_script
+from nudge.sessions.script import ScriptError, parse_script
+from nudge.sessions.session import run_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 START = "start: {shape: rectangle}\n"
@@ -206,10 +206,10 @@ def test_on_the_arm_the_push_still_moves_the_tool_while_the_sensor_lies(kind, ar
 def test_a_backend_that_cannot_inject_faults_refuses_them(monkeypatch):
     """A plant of one's own (a benchmark's, say) that ignores `faults:` must not run as if
     the sensor had failed and been fine."""
-    from nudge.sim import replay
+    from nudge.sessions import session
     from nudge.sim.kinematic import KinematicBackend
 
-    monkeypatch.setitem(replay.BACKENDS, "plain", lambda network, operator, script, seed:
+    monkeypatch.setitem(session.BACKENDS, "plain", lambda network, operator, script, seed:
                         KinematicBackend(network.board, operator))
     with pytest.raises(ScriptError, match="faults: the plain backend injects no sensor faults"):
         run_script(script(fault("nan")), backend="plain")

@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 
 from nudge.cli import main
+from nudge.sessions.script import load_script
+from nudge.sessions.session import run_script
 from nudge.sim import kinematic
-from nudge.sim.replay import run_script
-from nudge.sim.script import load_script
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 START = "start: {shape: rectangle, width: 0.3, height: 0.2}\n"

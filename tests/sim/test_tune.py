@@ -18,8 +18,8 @@ import yaml
 
 from nudge.cli import main
 from nudge.dsl import check_paths, load_program
+from nudge.lab.tuning import STUDY_FILE, STUDY_NAME
 from nudge.rules import rules_dir
-from nudge.sim.tuning import STUDY_FILE, STUDY_NAME
 from nudge.variants import variant_dir
 
 GESTURES = ("rectangle -> triangle", "width up, push")
@@ -178,7 +178,7 @@ def test_a_ctrl_c_inside_optunas_journal_lock_is_an_interruption(tmp_path):
     """Optuna's lock, interrupted while released, raises FileNotFoundError for its rename
     file instead of KeyboardInterrupt: `nudge tune` takes that for the Ctrl+C it is, and
     clears the lock the stopped writer left, so that the report can still read the study."""
-    from nudge.sim import tuning
+    from nudge.lab import tuning
 
     lost = FileNotFoundError(2, "No such file or directory",
                              str(tmp_path / "study.journal.lock1f2e.rename"))

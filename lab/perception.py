@@ -28,14 +28,14 @@ from nudge.dsl import load_program
 from nudge.dsl.model import Program
 from nudge.rules import rules_dir
 from nudge.runtime.paths import FamilyCatalog, PathParams
+from nudge.sessions.recorder import write_run
+from nudge.sessions.script import Script, Start
+from nudge.sessions.session import Session, assemble
 
 from .ablation import ablate
 from .gestures import Gesture, gesture_files, load_gestures
 from .performer import Disturbances, Performer, Style
 from .pools import make_pool
-from .recorder import write_run
-from .replay import Session, assemble
-from .script import Script, Start
 
 SPLITS = {"train": 0, "test": 1}
 PERIOD_RANGE = (4.0, 12.0)  # [s]
@@ -87,7 +87,7 @@ class Setup:
     gestures: str
     backend: str = "kinematic"
     seed: int = 0
-    mechanisms: tuple[str, ...] = ()  # see `nudge.sim.ablation`
+    mechanisms: tuple[str, ...] = ()  # see `nudge.lab.ablation`
     without: tuple[str, ...] = ()  # agents left out
 
 

@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nudge.runtime.paths import FamilyCatalog, Path, PathParams
+from nudge.sessions.operator import profile_value
 
 from .gestures import Aim, Gesture, PlacePlanner
-from .operator import profile_value
 
 PROFILES = ("half_sine", "square", "ramp")
 FORCE_RANGE = (6.0, 25.0)  # [N]
@@ -209,10 +209,6 @@ class Performer:
             f = pusher.force(t)
             return f if f is not None else (0.0, 0.0)
         return 0.0, 0.0
-
-    def force(self, t: float, position, velocity) -> np.ndarray:
-        return np.array(self.force_xz(t, float(position[0]), float(position[1]),
-                                      float(velocity[0]), float(velocity[1])))
 
     def _finish(self, t: float, *, reached: bool) -> None:
         self.done = True

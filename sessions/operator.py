@@ -10,8 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from .script import HOLD_RAMP, Impulse
 
 
@@ -51,16 +49,13 @@ class ScriptedOperator:
         self.fired: list[tuple[int, float]] = []  # (impulse number, start time)
         self._quiet_until = -math.inf  # [s] before this, surely no force and no trigger
 
-    def force(self, t: float, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-        """The operator's force at time t [N], given the tool's state in path coordinates."""
-        return np.array(self.force_xz(t, float(position[0]), float(position[1]),
-                                      float(velocity[0]), float(velocity[1])))
-
     def force_xz(self, t: float, px: float, pz: float, vx: float, vz: float
                  ) -> tuple[float, float]:
-        """`force` in plain floats, for the 1 kHz plants. Impulses that have ended are dropped,
-        so the cost is that of the impulses still to come or under way; and while none is
-        under way and none can start (see `_quiet`), a call is one comparison."""
+        """The operator's force at time t [N], given the tool's state in path coordinates,
+        in plain floats, for the 1 kHz plants (a `nudge.sim.hand.Hand`). Impulses that have
+        ended are dropped, so the cost is that of the impulses still to come or under way;
+        and while none is under way and none can start (see `_quiet`), a call is one
+        comparison."""
         if t < self._quiet_until:
             return 0.0, 0.0
         fx = fz = 0.0

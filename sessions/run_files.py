@@ -3,4 +3,4 @@ reader (`runfolder`), which a `nudge sim` never imports."""
 
 EVENTS_FILE = "events.jsonl"
 TRACE_FILE = "trace.csv"
-FIGURE_FILE = "figure.png"  # drawn by nudge.sim.plots
+FIGURE_FILE = "figure.png"  # drawn by nudge.sessions.plots

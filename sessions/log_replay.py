@@ -29,9 +29,9 @@ from nudge.runtime.blackboard import Blackboard
 from nudge.runtime.plane import DEFAULT_FRAME, PlaneFrame
 from nudge.runtime.reference import reference_at
 from nudge.runtime.sensor_health import SensorSpec
+from nudge.sim.sensor_faults import WRIST_RANGE
 
 from .run_output import EVENTS, start_event
-from .sensor_faults import WRIST_RANGE
 
 PERIOD = 0.001  # [s] the rate the log is replayed at
 

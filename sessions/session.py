@@ -24,8 +24,9 @@ from nudge.runtime.network import Network
 from nudge.runtime.paths import FamilyCatalog, RuleRuntimeError
 from nudge.runtime.preprocessing import TrackballPreprocessor
 from nudge.runtime.utility_agents import TRACKBALL
+from nudge.sim.kinematic import KinematicBackend
+from nudge.sim.trackball import GAIN, TrackballDevice
 
-from .kinematic import KinematicBackend
 from .operator import ScriptedOperator
 from .recorder import (
     EVENTS_SCHEMA,
@@ -37,7 +38,6 @@ from .recorder import (
 )
 from .run_output import RunStream
 from .script import Script, ScriptError
-from .trackball import GAIN, TrackballDevice
 
 DEFAULT_BACKEND = "mujoco"
 TRACE_PERIOD = 0.01  # [s] 100 Hz
@@ -57,7 +57,7 @@ def _kinematic(network: Network, operator: ScriptedOperator, script: Script, see
 
 
 def _mujoco(network: Network, operator: ScriptedOperator, script: Script, seed: int):
-    from .mujoco_backend import MujocoBackend  # heavy: imported only when asked for
+    from nudge.sim.mujoco_backend import MujocoBackend  # heavy: imported only when asked for
 
     return MujocoBackend(network, operator, seed=seed, noise=script.noise,
                          faults=_wrist_faults(script))

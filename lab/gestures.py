@@ -5,7 +5,7 @@ own, say). Each gesture names the family it starts on,
 what the operator wants (another family, or a parameter up or down), and the places where
 the operator pushes: a vertex, or a stretch of a segment, of the path being traced (or of
 another family drawn with the same parameters), each with a direction. The simulated
-operator (`nudge.sim.performer`) performs a gesture in many ways; the perception benchmark
+operator (`nudge.lab.performer`) performs a gesture in many ways; the perception benchmark
 measures the rules against those performances. Nothing here knows any family by name: the
 names are checked against the loaded rule files, and a bad name is an error that names the
 file and the field.

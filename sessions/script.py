@@ -23,7 +23,7 @@ from pydantic import (
     model_validator,
 )
 
-from .sensor_faults import Fault
+from nudge.sim.sensor_faults import Fault
 
 
 class ScriptError(ValueError):
@@ -68,7 +68,7 @@ class Start(BaseModel):
 MAX_FORCE = 5000.0
 MAX_PUSH = 5.0  # [s] the longest nudge-like push; a `hold` (a lean) may last the whole run
 MAX_HOLD = 3600.0  # [s]
-HOLD_RAMP = 0.2  # [s] a hold builds up and lets go over this long (sim/operator.py)
+HOLD_RAMP = 0.2  # [s] a hold builds up and lets go over this long (sessions/operator.py)
 Force = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_FORCE, le=MAX_FORCE)]
 
 
