@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from nudge.dsl.checker import suggest
+from nudge.dsl.suggestions import suggest
 from nudge.runtime.paths import FamilyCatalog, Path
 
 GESTURE_FILE = "gestures.yaml"  # a folder's main gesture file, read first

@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"nudge explain: {path}:{number}: not JSON ({error.msg})", file=sys.stderr)
             return 1
     if args.agent:
-        from nudge.dsl.checker import suggest
+        from nudge.dsl.suggestions import suggest
 
         start = next((e for e in events if e.get("kind") == "start"), {})
         known = start.get("agents") or sorted({e["agent"] for e in events

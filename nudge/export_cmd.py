@@ -28,8 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from nudge.dsl import NudgeError, load_program
-    from nudge.dsl.checker import suggest
     from nudge.dsl.fll import ExportError, export_agent
+    from nudge.dsl.suggestions import suggest
     from nudge.rule_folders import print_diagnostics
     from nudge.rules import rules_dir
 

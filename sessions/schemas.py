@@ -5,7 +5,7 @@ it cannot drift from what `nudge sim` accepts (pydantic's checks beyond types, s
 of `at` or `near`", are not in it). The events schema is written here, kind by kind, with
 the fields each kind always has (docs/scripts.md, "Output"); readers must ignore fields they
 do not know, so it allows others. Both are written to docs/schemas/ by `python -m
-nudge.sessions.schemas`, and tests/sim/test_sim_schemas.py checks that the files are current.
+nudge.sessions.schemas`, and tests/sessions/test_schemas.py checks that the files are current.
 """
 
 from __future__ import annotations

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from nudge.dsl import load_program
-from nudge.dsl.checker import suggest
 from nudge.dsl.model import Program
+from nudge.dsl.suggestions import suggest
 from nudge.rules import rules_dir
 from nudge.runtime import keys
 from nudge.runtime.carttraj import CartTraj

@@ -1,9 +1,10 @@
-"""Shapes are data: no family, corner or segment of the rule files is named in runtime/ or sim/.
+"""Shapes are data: no family, corner or segment of the rule files is named in the engine's
+Python (runtime/, sim/, sessions/, lab/).
 
 Every name a family declaration gives (the family's own, its vertices', its segments') is
-looked for in the Python of the engine and the simulator: as a string literal, or inside an
-identifier (`_rectangle`, `hypotenuse_distance`). Comments and docstrings may explain the
-paper's shapes; code may not depend on them.
+looked for in the Python of the engine, the simulated robots, the sessions and the lab: as
+a string literal, or inside an identifier (`_rectangle`, `hypotenuse_distance`). Comments
+and docstrings may explain the paper's shapes; code may not depend on them.
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def test_no_declared_name_is_code_in_runtime_or_sim():
     shape_words = {n for n in names if n not in GENERIC and len(n) > 3}
     assert {"rectangle", "triangle", "cross", "pick", "hypotenuse"} <= names | shape_words
     found = []
-    for folder in ("runtime", "sim"):
+    for folder in ("runtime", "sim", "sessions", "lab"):
         for path in sorted((ROOT / folder).rglob("*.py")):
             for kind, text, line in code_tokens(path):
                 if kind == tokenize.STRING:

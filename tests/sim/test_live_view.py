@@ -16,19 +16,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from nudge.live_cmd import (
-    CAMERA_NAMES,
-    KEY_DOWN,
-    KEY_ESCAPE,
-    KEY_UP,
-    KeyNudges,
-    ViewerForce,
-    _limit,
-    build,
-)
+from nudge.live_cmd import CAMERA_NAMES, _limit, build
 from nudge.runtime import keys
 from nudge.sessions.script import parse_script
 from nudge.sim import live_scene
+from nudge.sim.live_input import KEY_DOWN, KEY_ESCAPE, KEY_UP, KeyNudges, ViewerForce
 from nudge.sim.live_scene import LiveScene, OffscreenView, set_camera
 from nudge.sim.model import PATH_NORMAL, PATH_X_AXIS, PATH_Z_AXIS, TOOL_BODY, body_id, path_to_world
 
@@ -182,7 +174,7 @@ def test_the_default_drag_scale_is_gentle():
     m = mujoco.MjModel.from_xml_string("<mujoco/>")
     distance = live_scene.CAMERAS["task"][1]
     metres = 50 * 2 * distance * math.tan(math.radians(m.vis.global_.fovy) / 2) / 800
-    from nudge.live_cmd import DRAG_STIFFNESS
+    from nudge.sim.live_input import DRAG_STIFFNESS
 
     assert 8.0 <= DRAG_STIFFNESS * metres <= 12.0
 

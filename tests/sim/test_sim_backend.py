@@ -25,7 +25,10 @@ from nudge.runtime.network import Network
 from nudge.sessions.operator import ScriptedOperator
 from nudge.sessions.script import parse_script
 from nudge.sessions.session import DEFAULT_BACKEND, run_script
+from nudge.sim import arm_board as ab
 from nudge.sim import mujoco_backend as mb
+from nudge.sim import physics_agent
+from nudge.sim.dynamics import MujocoDynamics
 from nudge.sim.model import TOOL_BODY, body_id, path_to_world
 from nudge.sim.wrist import WristSensor
 
@@ -65,13 +68,13 @@ def test_arm_starts_on_the_reference_at_its_velocity_with_a_torque():
     backend = mb.MujocoBackend(network, ScriptedOperator(()))
     p0, v0, _ = traj.reference(0.0)
     np.testing.assert_allclose(backend.d.qpos, backend.start_q)
-    dyn = mb.MujocoDynamics(backend.m)
+    dyn = MujocoDynamics(backend.m)
     np.testing.assert_allclose(dyn.tool_tip_position(backend.start_q), path_to_world(p0),
                                atol=1e-9)
     twist = dyn.tool_jacobian(backend.start_q) @ backend.d.qvel
-    np.testing.assert_allclose(twist, np.r_[mb.AXES @ v0, 0, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(twist, np.r_[ab.AXES @ v0, 0, 0, 0], atol=1e-12)
     np.testing.assert_allclose(backend.position, p0, atol=1e-9)
-    for key in (mb.ARM_TORQUE, mb.OS_SLOW, mb.OS_VELOCITY, keys.EE_VELOCITY):
+    for key in (ab.ARM_TORQUE, ab.OS_SLOW, ab.OS_VELOCITY, keys.EE_VELOCITY):
         assert network.value(key) is not None, key  # primed before the first step
     np.testing.assert_allclose(network.value(keys.EE_VELOCITY), v0, atol=1e-12)
 
@@ -122,26 +125,26 @@ def test_agents_are_separate_blackboard_clients():
     assert [a.period for a in agents] == [0.001, 0.001, 0.01, 0.001]
     assert len({id(a.client) for a in agents}) == 4
     with pytest.raises(UndeclaredKeyError, match="agent 'osppos' may not write 'arm.state'"):
-        backend.osppos.client.set(mb.ARM_STATE, None)
+        backend.osppos.client.set(ab.ARM_STATE, None)
     with pytest.raises(UndeclaredKeyError, match="may not write 'arm.torque'"):
-        backend.physics.client.set(mb.ARM_TORQUE, np.zeros(6))
+        backend.physics.client.set(ab.ARM_TORQUE, np.zeros(6))
     with pytest.raises(UndeclaredKeyError, match="may not read 'reference'"):
         backend.velos.client.get(keys.REFERENCE)
     with pytest.raises(UndeclaredKeyError, match="may not read 'os.velocity'"):
-        backend.osslow.client.get(mb.OS_VELOCITY)
+        backend.osslow.client.get(ab.OS_VELOCITY)
 
 
 def test_agents_publish_their_keys():
     result = run("start: {shape: rectangle}\nduration: 0.05\n")
     board = result.network.board.snapshot()
     writers = {key: board[key].writer for key in (
-        mb.ARM_STATE, keys.EE_POSITION, keys.WRENCH, mb.OS_SLOW, mb.OS_VELOCITY,
-        keys.EE_VELOCITY, mb.ARM_TORQUE)}
-    assert writers == {mb.ARM_STATE: "physics", keys.EE_POSITION: "physics",
-                       keys.WRENCH: "physics", mb.OS_SLOW: "osslow", mb.OS_VELOCITY: "velos",
-                       keys.EE_VELOCITY: "velos", mb.ARM_TORQUE: "osppos"}
-    assert board[mb.ARM_STATE].t == pytest.approx(0.05)
-    state, d, site = board[mb.ARM_STATE].value, result.backend.d, result.backend.physics.site
+        ab.ARM_STATE, keys.EE_POSITION, keys.WRENCH, ab.OS_SLOW, ab.OS_VELOCITY,
+        keys.EE_VELOCITY, ab.ARM_TORQUE)}
+    assert writers == {ab.ARM_STATE: "physics", keys.EE_POSITION: "physics",
+                       keys.WRENCH: "physics", ab.OS_SLOW: "osslow", ab.OS_VELOCITY: "velos",
+                       keys.EE_VELOCITY: "velos", ab.ARM_TORQUE: "osppos"}
+    assert board[ab.ARM_STATE].t == pytest.approx(0.05)
+    state, d, site = board[ab.ARM_STATE].value, result.backend.d, result.backend.physics.site
     for published, now in ((state.q, d.qpos), (state.qdot, d.qvel), (state.pos, d.site_xpos[site]),
                            (state.rot, d.site_xmat[site].reshape(3, 3))):
         np.testing.assert_array_equal(published, now)  # the state at the last step: copies
@@ -176,7 +179,8 @@ def test_force_wrist_equals_the_wrist_sensor(pushed):
 
 
 def test_viewer_drag_reaches_the_wrist_sensor():
-    from nudge.live_cmd import ViewerForce, build
+    from nudge.live_cmd import build
+    from nudge.sim.live_input import ViewerForce
 
     script = parse_script("start: {shape: rectangle}\nduration: 60\n")
     made = build(script, base=Path("."), seed=0, rules=None, noise=0.0)
@@ -234,7 +238,7 @@ def test_wrench_noise_drawn_in_chunks_is_the_noise_of_one_draw_a_step():
     that `rng.normal(0, noise, 2)` each step gives (the recorded runs depend on them)."""
     stub = SimpleNamespace(rng=np.random.default_rng(7), noise=0.3, _noise_drawn=[],
                            _noise_next=0)
-    steps = mb.NOISE_CHUNK + 100  # over a chunk's end
-    got = [mb.PhysicsAgent._noise(stub) for _ in range(steps)]
+    steps = physics_agent.NOISE_CHUNK + 100  # over a chunk's end
+    got = [physics_agent.PhysicsAgent._noise(stub) for _ in range(steps)]
     rng = np.random.default_rng(7)
     assert got == [tuple(rng.normal(0.0, 0.3, 2).tolist()) for _ in range(steps)]

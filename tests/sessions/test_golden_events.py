@@ -2,12 +2,12 @@
 work of issue 11: a faster loop must make the same decisions, at the same times, with the
 same features.
 
-The recorded files are under tests/sim/golden/, one per example and backend. A change that
+The recorded files are under tests/sessions/golden/, one per example and backend. A change that
 is meant to alter behaviour re-records them with
 
-    NUDGE_REGOLD=1 python -m pytest tests/sim/test_sim_golden_events.py
+    NUDGE_REGOLD=1 python -m pytest tests/sessions/test_golden_events.py
 
-and the diff of tests/sim/golden/ shows, in review, every decision it moved.
+and the diff of tests/sessions/golden/ shows, in review, every decision it moved.
 """
 
 from __future__ import annotations
