@@ -46,11 +46,13 @@ MAX_PERIOD = 3600.0  # [s] the longest lap
 def start_network(program: Program, *, start: str, period: float, params: dict[str, float],
                   seed: int = 0, jitter: float = 0.0,
                   on_event: Callable[[str, dict], None] | None = None, preprocessor=None,
-                  input_key: str = keys.WRENCH) -> tuple[Network, CartTraj]:
+                  input_key: str = keys.WRENCH, loop: str = "fast"
+                  ) -> tuple[Network, CartTraj]:
     """The network of `program` on `start` (its parameters given by name, the rule files'
     defaults for the rest) with a lap of `period` seconds: what both an embedding and the
     simulator run. A family, parameter or period the rules cannot take is a ValueError that
-    says why; a lap too fast for the speed limit is slowed (`traj.lap.slowed`)."""
+    says why; a lap too fast for the speed limit is slowed (`traj.lap.slowed`). `loop`: see
+    `network.LOOPS`."""
     catalog = FamilyCatalog(program)
     problems = []
     if start not in catalog.names():
@@ -73,7 +75,8 @@ def start_network(program: Program, *, start: str, period: float, params: dict[s
         raise ValueError("; ".join(problems))
     traj = CartTraj(start, catalog=catalog, period=period, **params)
     network = Network(program, start_shape=start, traj=traj, jitter=jitter, seed=seed,
-                      on_event=on_event, preprocessor=preprocessor, input_key=input_key)
+                      on_event=on_event, preprocessor=preprocessor, input_key=input_key,
+                      loop=loop)
     return network, traj
 
 

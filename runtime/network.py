@@ -37,6 +37,13 @@ class Rates:
     carttraj: float = 1e-2  # the servo extrapolates between writes (runtime/reference.py)
 
 
+# How a network's tasks are run: "fast" lets the scheduler advance quiet stretches in blocks
+# and a plant fuse its own agents into one step, where they can; "reference" runs every
+# agent as its own periodic task, tick by tick, as the paper's structure reads. Both give the
+# same events (tests/sessions/test_loop_equality.py); the reference is for tests.
+LOOPS = ("fast", "reference")
+
+
 def _phase(name: str, period: float) -> float:
     """A fixed, name-derived phase, so agents are not all due at the same instant."""
     return (zlib.crc32(name.encode()) % 1000) / 1000.0 * period
@@ -46,7 +53,10 @@ class Network:
     def __init__(self, program: Program, *, start_shape: str, traj: CartTraj,
                  rates: Rates = Rates(), jitter: float = 0.0, seed: int = 0,
                  on_event: Callable[[str, dict], None] | None = None,
-                 preprocessor=None, input_key: str = keys.WRENCH):
+                 preprocessor=None, input_key: str = keys.WRENCH, loop: str = "fast"):
+        if loop not in LOOPS:
+            raise ValueError(f"loop '{loop}'; valid: {', '.join(LOOPS)}")
+        self.loop = loop
         self.program = program
         self.rates = rates
         self.events = on_event

@@ -120,7 +120,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
              seed: int | None = None, rules: Path | None = None,
              observe: Callable[[str, dict], None] | None = None, operator=None,
              record: bool = True, program: Program | None = None, out: Path | None = None,
-             plant: Callable | None = None, **start_fields) -> Session:
+             plant: Callable | None = None, loop: str = "fast", **start_fields) -> Session:
     """Build everything a run needs. `observe` sees every event after it is logged (the live
     viewer prints some); `operator` replaces the script's impulses (the benchmark's
     performers, which watch the run: they are given the session's `traj` to look at);
@@ -128,7 +128,8 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
     `rules` only names where it came from); `out` streams the run's files as it goes (see
     `RunStream`; nothing is made there until the run is built); `plant(network, operator,
     script, seed)` builds a plant of the caller's (`backend` then only names it: the log of
-    `nudge replay`); `start_fields` are added to the `start` event."""
+    `nudge replay`); `loop` is "fast" or, for tests, "reference" (`runtime.network.LOOPS`);
+    `start_fields` are added to the `start` event."""
     seed = script.seed if seed is None else seed
     backend_name = backend or script.backend or DEFAULT_BACKEND
     if program is None:
@@ -155,7 +156,7 @@ def assemble(script: Script, *, base: Path = Path("."), backend: str | None = No
         program, start=start.shape, period=script.period, params=start.params, seed=seed,
         jitter=script.jitter, on_event=on_event,
         preprocessor=TrackballPreprocessor(gain=GAIN) if trackball else None,
-        input_key=TRACKBALL if trackball else keys.WRENCH)
+        input_key=TRACKBALL if trackball else keys.WRENCH, loop=loop)
     # With a trackball the hand is on the device, not on the tool: the plant feels nothing.
     plant = (plant or BACKENDS[backend_name])(
         network, ScriptedOperator(()) if trackball else operator, script, seed)
@@ -258,15 +259,16 @@ def _check_start(script: Script, catalog: FamilyCatalog) -> None:
 def run_script(script: Script, *, base: Path = Path("."), backend: str | None = None,
                seed: int | None = None, rules: Path | None = None,
                out: Path | None = None, plant: Callable | None = None,
-               progress: Callable[[float], None] | None = None) -> RunResult:
+               progress: Callable[[float], None] | None = None, loop: str = "fast"
+               ) -> RunResult:
     """Run the script for its duration. With `out`, the run streams to disk as it goes and
     `RunResult.write(out)` puts it in place. A run cut short (a rule error, Ctrl+C, a fault
     of the plant) still ends with an `end` event saying why, and keeps what it recorded.
     `plant` is a plant of the caller's (see `assemble`); `progress` is called with the
     simulated time every PROGRESS_STEP seconds of it (the run goes in steps then, which
-    changes nothing it does)."""
+    changes nothing it does); `loop` as for `assemble`."""
     session = assemble(script, base=base, backend=backend, seed=seed, rules=rules, out=out,
-                       plant=plant)
+                       plant=plant, loop=loop)
     try:
         _run_until(session.network, script.duration, progress)
     except RuleRuntimeError as error:
